@@ -66,12 +66,20 @@ class KdTree3f {
       idx = idx_heap.data();
       dist = dist_heap.data();
     }
+    const std::size_t found = knn(query, k, idx, dist);
+    out.reserve(found);
+    for (std::size_t i = 0; i < found; ++i) out.push_back({idx[i], dist[i]});
+  }
+
+  /// The k nearest into caller-owned arrays of at least k entries (nearest first); returns how many
+  /// were found. No allocation: the form for hot loops.
+  std::size_t knn(const Eigen::Vector3f& query, std::size_t k, std::uint32_t* idx, float* dist) const {
+    if (empty() || k == 0) return 0;
+    k = std::min(k, size());
     nanoflann::KNNResultSet<float, std::uint32_t> result(static_cast<std::uint32_t>(k));
     result.init(idx, dist);
     index_->findNeighbors(result, query.data(), nanoflann::SearchParams());
-    const std::size_t found = result.size();
-    out.reserve(found);
-    for (std::size_t i = 0; i < found; ++i) out.push_back({idx[i], dist[i]});
+    return result.size();
   }
 
   /// Every point within `radius` (inclusive bound on the squared distance), nearest first.

@@ -5,7 +5,9 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -51,14 +53,14 @@ struct Scatter {
   Eigen::Matrix3d eigenvectors;  // columns, matching eigenvalues
 };
 
-Scatter scatter_of(const std::vector<Eigen::Vector3d>& points) {
+Scatter scatter_of(const Eigen::Vector3d* points, int n) {
   Scatter s;
   s.mean = Eigen::Vector3d::Zero();
-  for (const auto& p : points) s.mean += p;
-  s.mean /= static_cast<double>(points.size());
+  for (int i = 0; i < n; ++i) s.mean += points[i];
+  s.mean /= static_cast<double>(n);
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) C += (p - s.mean) * (p - s.mean).transpose();
-  C /= static_cast<double>(points.size());
+  for (int i = 0; i < n; ++i) C.noalias() += (points[i] - s.mean) * (points[i] - s.mean).transpose();
+  C /= static_cast<double>(n);
   // The closed-form 3x3 solver: several times faster than the iterative one, and its accuracy
   // (relative 1e-10 in double) is far below the eigenvalue ratios tested on the result.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
@@ -68,15 +70,46 @@ Scatter scatter_of(const std::vector<Eigen::Vector3d>& points) {
   return s;
 }
 
-// The k nearest target points of q, or empty when there are fewer than k or the farthest is too far.
-std::vector<Eigen::Vector3d> neighbours(const KdTree3f& target, const Eigen::Vector3d& q, int k,
-                                        double max_dist_m) {
-  std::vector<Eigen::Vector3d> out;
-  if (target.size() < static_cast<std::size_t>(k)) return out;
-  const auto nn = target.knn(q.cast<float>(), static_cast<std::size_t>(k));
-  if (nn.size() != static_cast<std::size_t>(k) || nn.back().dist_sq > max_dist_m * max_dist_m) return out;
-  out.reserve(nn.size());
-  for (const auto& n : nn) out.push_back(target.points()[n.index].cast<double>());
+std::optional<Line> line_through(const Eigen::Vector3d* points, int n, double min_eigen_ratio) {
+  if (n < 2) return std::nullopt;
+  const Scatter s = scatter_of(points, n);
+  if (!(s.eigenvalues[2] > 0.0) || s.eigenvalues[2] < min_eigen_ratio * s.eigenvalues[1]) return std::nullopt;
+  return Line{s.mean, s.eigenvectors.col(2).normalized()};
+}
+
+std::optional<Plane> plane_through(const Eigen::Vector3d* points, int n, double max_point_dist_m,
+                                   double min_spread_ratio) {
+  if (n < 3) return std::nullopt;
+  const Scatter s = scatter_of(points, n);
+  if (!(s.eigenvalues[2] > 0.0) || s.eigenvalues[1] < min_spread_ratio * s.eigenvalues[2])
+    return std::nullopt;
+  // Three points define their plane exactly; the spread test above is then the collinearity test.
+  if (s.eigenvalues[1] <= 1e-12 * s.eigenvalues[2]) return std::nullopt;
+  const Eigen::Vector3d normal = s.eigenvectors.col(0).normalized();
+  const Plane plane{normal, -normal.dot(s.mean)};
+  for (int i = 0; i < n; ++i)
+    if (std::abs(plane.normal.dot(points[i]) + plane.offset) > max_point_dist_m) return std::nullopt;
+  return plane;
+}
+
+// The k nearest target points of q, on the stack (a matcher runs this for every source point at
+// every association, on every thread: no allocation). n = 0 when the tree holds fewer than k or
+// the farthest is too far.
+struct NeighbourSet {
+  std::array<Eigen::Vector3d, kMaxNeighbours> points;
+  int n = 0;
+};
+
+NeighbourSet neighbours(const KdTree3f& target, const Eigen::Vector3d& q, int k, double max_dist_m) {
+  NeighbourSet out;
+  const auto kk = static_cast<std::size_t>(k);
+  if (target.size() < kk) return out;
+  std::array<std::uint32_t, kMaxNeighbours> idx{};
+  std::array<float, kMaxNeighbours> dist{};
+  const std::size_t found = target.knn(q.cast<float>(), kk, idx.data(), dist.data());
+  if (found != kk || dist[kk - 1] > max_dist_m * max_dist_m) return out;
+  for (std::size_t i = 0; i < kk; ++i) out.points[i] = target.points()[idx[i]].cast<double>();
+  out.n = k;
   return out;
 }
 
@@ -122,14 +155,18 @@ Eigen::Matrix<double, 3, 6> PoseJacobian::jacobian(const Eigen::Vector3d& p) con
 }
 
 void CorrespondenceConfig::validate() const {
-  fail_if(line_neighbours < 2, "CorrespondenceConfig: line_neighbours must be >= 2");
+  fail_if(line_neighbours < 2 || line_neighbours > kMaxNeighbours,
+          "CorrespondenceConfig: line_neighbours must be in [2, " + std::to_string(kMaxNeighbours) + "]");
   fail_if(!(line_min_eigen_ratio >= 1.0), "CorrespondenceConfig: line_min_eigen_ratio must be >= 1");
-  fail_if(plane_neighbours < 3, "CorrespondenceConfig: plane_neighbours must be >= 3");
+  fail_if(plane_neighbours < 3 || plane_neighbours > kMaxNeighbours,
+          "CorrespondenceConfig: plane_neighbours must be in [3, " + std::to_string(kMaxNeighbours) + "]");
   fail_if(!(plane_max_point_dist_m > 0.0), "CorrespondenceConfig: plane_max_point_dist_m must be > 0");
   fail_if(!(plane_min_spread_ratio >= 0.0 && plane_min_spread_ratio <= 1.0),
           "CorrespondenceConfig: plane_min_spread_ratio must be in [0, 1]");
   fail_if(!(max_neighbour_dist_m > 0.0) || !std::isfinite(max_neighbour_dist_m),
           "CorrespondenceConfig: max_neighbour_dist_m must be > 0 and finite");
+  fail_if(!(reuse_within_m >= 0.0) || !std::isfinite(reuse_within_m),
+          "CorrespondenceConfig: reuse_within_m must be >= 0 and finite");
 }
 
 void RobustConfig::validate() const {
@@ -141,39 +178,26 @@ void RobustConfig::validate() const {
 }
 
 std::optional<Line> fit_line(const std::vector<Eigen::Vector3d>& points, double min_eigen_ratio) {
-  if (points.size() < 2) return std::nullopt;
-  const Scatter s = scatter_of(points);
-  if (!(s.eigenvalues[2] > 0.0) || s.eigenvalues[2] < min_eigen_ratio * s.eigenvalues[1]) return std::nullopt;
-  return Line{s.mean, s.eigenvectors.col(2).normalized()};
+  return line_through(points.data(), static_cast<int>(points.size()), min_eigen_ratio);
 }
 
 std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3d>& points, double max_point_dist_m,
                                double min_spread_ratio) {
-  if (points.size() < 3) return std::nullopt;
-  const Scatter s = scatter_of(points);
-  if (!(s.eigenvalues[2] > 0.0) || s.eigenvalues[1] < min_spread_ratio * s.eigenvalues[2])
-    return std::nullopt;
-  // Three points define their plane exactly; the spread test above is then the collinearity test.
-  if (s.eigenvalues[1] <= 1e-12 * s.eigenvalues[2]) return std::nullopt;
-  const Eigen::Vector3d n = s.eigenvectors.col(0).normalized();
-  const Plane plane{n, -n.dot(s.mean)};
-  for (const auto& p : points)
-    if (std::abs(plane.normal.dot(p) + plane.offset) > max_point_dist_m) return std::nullopt;
-  return plane;
+  return plane_through(points.data(), static_cast<int>(points.size()), max_point_dist_m, min_spread_ratio);
 }
 
 std::optional<Line> find_line(const KdTree3f& target, const Eigen::Vector3d& q,
                               const CorrespondenceConfig& config) {
-  const auto pts = neighbours(target, q, config.line_neighbours, config.max_neighbour_dist_m);
-  if (pts.empty()) return std::nullopt;
-  return fit_line(pts, config.line_min_eigen_ratio);
+  const NeighbourSet nb = neighbours(target, q, config.line_neighbours, config.max_neighbour_dist_m);
+  if (nb.n == 0) return std::nullopt;
+  return line_through(nb.points.data(), nb.n, config.line_min_eigen_ratio);
 }
 
 std::optional<Plane> find_plane(const KdTree3f& target, const Eigen::Vector3d& q,
                                 const CorrespondenceConfig& config) {
-  const auto pts = neighbours(target, q, config.plane_neighbours, config.max_neighbour_dist_m);
-  if (pts.empty()) return std::nullopt;
-  return fit_plane(pts, config.plane_max_point_dist_m, config.plane_min_spread_ratio);
+  const NeighbourSet nb = neighbours(target, q, config.plane_neighbours, config.max_neighbour_dist_m);
+  if (nb.n == 0) return std::nullopt;
+  return plane_through(nb.points.data(), nb.n, config.plane_max_point_dist_m, config.plane_min_spread_ratio);
 }
 
 EdgeMatch::EdgeMatch(const Eigen::Vector3d& source_point, const Line& target_line)
@@ -232,17 +256,28 @@ Eigen::VectorXd FeatureAlignmentProblem::active_part(const Vector6d& x_full) con
 namespace {
 
 // Searches every source point in parallel into its own slot, then keeps the found ones in source
-// order: the matches do not depend on the thread count.
-template <class Match, class Find>
+// order: the matches do not depend on the thread count. A point whose query moved no more than
+// `reuse_m` since its last search keeps that search's result (the LM steps after the first
+// association are millimetres: the same neighbours would be found again).
+template <class Match, class Target, class Find>
 void match_all(const std::vector<Eigen::Vector3d>& source, const Eigen::Isometry3d& T, const Find& find,
-               std::vector<Match>& out) {
-  using Target = typename decltype(find(Eigen::Vector3d()))::value_type;
-  std::vector<std::optional<Target>> found(source.size());
+               double reuse_m, MatchCache<Target>& cache, std::vector<Match>& out) {
+  const bool warm = cache.query.size() == source.size() && reuse_m > 0.0;
+  if (!warm) {
+    cache.query.assign(source.size(), Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    cache.found.assign(source.size(), std::nullopt);
+  }
+  const double reuse_sq = reuse_m * reuse_m;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, source.size(), 64), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) found[i] = find(T * source[i]);
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const Eigen::Vector3d q = T * source[i];
+      if (warm && (q - cache.query[i]).squaredNorm() <= reuse_sq) continue;
+      cache.query[i] = q;
+      cache.found[i] = find(q);
+    }
   });
   for (std::size_t i = 0; i < source.size(); ++i)
-    if (found[i]) out.push_back(Match{source[i], *found[i]});
+    if (cache.found[i]) out.push_back(Match{source[i], *cache.found[i]});
 }
 
 }  // namespace
@@ -255,13 +290,13 @@ int FeatureAlignmentProblem::associate(const Eigen::VectorXd& x) {
     match_all(
         *in_.edge_source, T,
         [&](const Eigen::Vector3d& q) { return find_line(*in_.edge_target, q, edge_config_); },
-        edge_matches_);
+        edge_config_.reuse_within_m, edge_cache_, edge_matches_);
   }
   if (in_.plane_source && in_.plane_target && !in_.plane_target->empty()) {
     match_all(
         *in_.plane_source, T,
         [&](const Eigen::Vector3d& q) { return find_plane(*in_.plane_target, q, plane_config_); },
-        plane_matches_);
+        plane_config_.reuse_within_m, plane_cache_, plane_matches_);
   }
   std::vector<double> d = distances(x);
   if (!d.empty()) {
@@ -281,40 +316,90 @@ std::vector<double> FeatureAlignmentProblem::distances(const Eigen::VectorXd& x)
   return d;
 }
 
+namespace {
+
+// One block's share of the normal equations, over all six parameters.
+struct Accumulator {
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Vector6d g = Vector6d::Zero();
+  double cost = 0.0;
+  int residuals = 0;
+  template <int Rows>
+  void add(const RobustLoss& loss, const Eigen::Matrix<double, Rows, 6>& J,
+           const Eigen::Matrix<double, Rows, 1>& r, double d, bool want_normal_equations) {
+    cost += loss.cost(d);
+    if (!want_normal_equations) return;
+    const double w = loss.weight(d);
+    if (!(w > 0.0)) return;
+    H.noalias() += w * J.transpose() * J;
+    g.noalias() += w * J.transpose() * r;
+    ++residuals;
+  }
+};
+
+// Correspondences per accumulation block. The blocks are fixed by the match counts alone and
+// summed in order, so the normal equations do not depend on the thread count.
+constexpr std::size_t kBlock = 512;
+
+}  // namespace
+
 // Each correspondence adds rho(d) to the cost and, linearised with its IRLS weight w(d),
-//   H += w J^T J,  g += w J^T r,   J = dr/dx_active = [e1; e2]^T dq/dx  (edges)  or  n^T dq/dx  (planes).
+//   H += w J^T J,  g += w J^T r,   J = dr/dx = [e1; e2]^T dq/dx  (edges)  or  n^T dq/dx  (planes),
+// accumulated over all six parameters (fixed-size, cheap) and cut down to the active ones at the end.
 double FeatureAlignmentProblem::evaluate(const Eigen::VectorXd& x, NormalEquations* ne) const {
   const PoseJacobian pose(full(x));
-  const int n = dim();
-  if (ne) ne->reset(n);
-  double cost = 0.0;
-  Eigen::MatrixXd J_active;
-  auto accumulate = [&](const auto& J_full, const auto& r, double d) {
-    cost += loss_.cost(d);
-    if (!ne) return;
-    const double w = loss_.weight(d);
-    if (!(w > 0.0)) return;
-    J_active.resize(J_full.rows(), n);
-    for (int i = 0; i < n; ++i) J_active.col(i) = J_full.col(active_[static_cast<std::size_t>(i)]);
-    ne->H.noalias() += w * J_active.transpose() * J_active;
-    ne->g.noalias() += w * J_active.transpose() * r;
-    ++ne->residuals;
+  const bool want = ne != nullptr;
+  const std::size_t edge_blocks = (edge_matches_.size() + kBlock - 1) / kBlock;
+  const std::size_t plane_blocks = (plane_matches_.size() + kBlock - 1) / kBlock;
+  std::vector<Accumulator> parts(edge_blocks + plane_blocks);
+  auto edge_block = [&](std::size_t b, Accumulator& acc) {
+    const std::size_t end = std::min(edge_matches_.size(), (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      const EdgeMatch& m = edge_matches_[i];
+      const Eigen::Vector2d r = m.residual(pose.transform(m.source));
+      Eigen::Matrix<double, 2, 3> E;
+      E.row(0) = m.e1.transpose();
+      E.row(1) = m.e2.transpose();
+      const Eigen::Matrix<double, 2, 6> J = E * pose.jacobian(m.source);
+      acc.add<2>(loss_, J, r, r.norm(), want);
+    }
   };
-  for (const auto& m : edge_matches_) {
-    const Eigen::Vector2d r = m.residual(pose.transform(m.source));
-    Eigen::Matrix<double, 2, 3> E;
-    E.row(0) = m.e1.transpose();
-    E.row(1) = m.e2.transpose();
-    const Eigen::Matrix<double, 2, 6> J = E * pose.jacobian(m.source);
-    accumulate(J, r, r.norm());
+  auto plane_block = [&](std::size_t b, Accumulator& acc) {
+    const std::size_t end = std::min(plane_matches_.size(), (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < end; ++i) {
+      const PlaneMatch& m = plane_matches_[i];
+      const Eigen::Matrix<double, 1, 1> r(m.residual(pose.transform(m.source)));
+      const Eigen::Matrix<double, 1, 6> J = m.plane.normal.transpose() * pose.jacobian(m.source);
+      acc.add<1>(loss_, J, r, std::abs(r[0]), want);
+    }
+  };
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, parts.size(), 1), [&](const auto& range) {
+    for (std::size_t b = range.begin(); b != range.end(); ++b) {
+      if (b < edge_blocks)
+        edge_block(b, parts[b]);
+      else
+        plane_block(b - edge_blocks, parts[b]);
+    }
+  });
+  Accumulator total;
+  for (const Accumulator& p : parts) {
+    total.H += p.H;
+    total.g += p.g;
+    total.cost += p.cost;
+    total.residuals += p.residuals;
   }
-  for (const auto& m : plane_matches_) {
-    const Eigen::Matrix<double, 1, 1> r(m.residual(pose.transform(m.source)));
-    const Eigen::Matrix<double, 1, 6> J = m.plane.normal.transpose() * pose.jacobian(m.source);
-    accumulate(J, r, std::abs(r[0]));
+  if (ne) {
+    const int n = dim();
+    ne->reset(n);
+    for (int i = 0; i < n; ++i) {
+      const int ai = active_[static_cast<std::size_t>(i)];
+      ne->g[i] = total.g[ai];
+      for (int j = 0; j < n; ++j) ne->H(i, j) = total.H(ai, active_[static_cast<std::size_t>(j)]);
+    }
+    ne->residuals = total.residuals;
+    ne->cost = total.cost;
   }
-  if (ne) ne->cost = cost;
-  return cost;
+  return total.cost;
 }
 
 }  // namespace arbor::frontend

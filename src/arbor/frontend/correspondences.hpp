@@ -50,6 +50,9 @@ struct Plane {
   double offset = 0.0;
 };
 
+/// Most neighbours a line or plane is fitted to (they are gathered on the stack).
+inline constexpr int kMaxNeighbours = 32;
+
 struct CorrespondenceConfig {
   int line_neighbours = 5;              ///< target points a line is fitted to (LOAM mapping: 5)
   double line_min_eigen_ratio = 3.0;    ///< largest / second eigenvalue of their scatter (LOAM: 3)
@@ -59,7 +62,10 @@ struct CorrespondenceConfig {
   /// scan line, whose "plane" could be any plane through that line.
   double plane_min_spread_ratio = 0.02;
   double max_neighbour_dist_m = 1.0;  ///< farthest neighbour used (LOAM: 1 m mapping, 5 m odometry)
-  void validate() const;              ///< throws std::invalid_argument naming the field
+  /// At a re-association, a source point whose query moved at most this far since its last search
+  /// keeps that search's line / plane (0: every point is searched again at every association).
+  double reuse_within_m = 0.0;
+  void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
 /// PCA line through >= 2 points; nullopt when they are not elongated enough (or coincide).
@@ -106,6 +112,13 @@ struct RobustConfig {
   void validate() const;          ///< throws std::invalid_argument naming the field
 };
 
+/// The last search of each source point: where it was made and what it found.
+template <class Target>
+struct MatchCache {
+  std::vector<Eigen::Vector3d> query;
+  std::vector<std::optional<Target>> found;
+};
+
 /// Feature alignment for solve_lm: source edge points to target lines, source planar points to
 /// target planes, over the active subset of x = (roll, pitch, yaw, tx, ty, tz); the other
 /// parameters stay at their values in `x_full`. Either feature kind may be absent (empty source or
@@ -147,6 +160,8 @@ class FeatureAlignmentProblem : public LeastSquaresProblem {
   RobustLoss loss_;
   std::vector<EdgeMatch> edge_matches_;
   std::vector<PlaneMatch> plane_matches_;
+  MatchCache<Line> edge_cache_;
+  MatchCache<Plane> plane_cache_;
 };
 
 }  // namespace arbor::frontend

@@ -62,6 +62,8 @@ void LidarFrontendConfig::validate() const {
 LidarFrontend::LidarFrontend(const LidarFrontendConfig& config)
     : config_(config),
       projector_(std::make_unique<RangeProjector>(config.sensor, config.projection)),
+      segmenter_(config.segmentation),
+      extractor_(config.features),
       odometry_(config.odometry),
       mapping_(config.mapping) {
   config_.validate();
@@ -71,7 +73,7 @@ LidarFrontend::~LidarFrontend() = default;
 LidarFrontend::LidarFrontend(LidarFrontend&&) noexcept = default;
 LidarFrontend& LidarFrontend::operator=(LidarFrontend&&) noexcept = default;
 
-FeatureSet LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
+void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
   Stopwatch sw;
   PointCloud cloud;
   const PointCloud* input = &scan;
@@ -83,17 +85,18 @@ FeatureSet LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
     input = &cloud;
   }
   out.timings.deskew_ms = sw.lap_ms();
-  const Projection projection = projector_->project(*input);
+  projector_->project(*input, projection_);
   out.timings.projection_ms = sw.lap_ms();
-  const auto ground = extract_ground(projection.image, config_.sensor, config_.ground);
+  ground_ = extract_ground(projection_.image, config_.sensor, config_.ground);
   out.timings.ground_ms = sw.lap_ms();
-  const Segmentation seg =
-      segment(projection.image, ground, config_.sensor.ground_rows, config_.segmentation);
+  // The segmented scan takes the image by swap, not copy; the projection reuses the buffer it
+  // gets back on the next scan.
+  std::swap(projection_.image, segmentation_.scan.image);
+  segmenter_.label(segmentation_.scan.image, ground_, config_.sensor.ground_rows, segmentation_);
   out.timings.segmentation_ms = sw.lap_ms();
-  FeatureSet features = extract_features(seg.scan, config_.features);
-  features.stamp_s = scan.stamp_s;
+  extractor_.extract(segmentation_.scan, curr_features_);
+  curr_features_.stamp_s = scan.stamp_s;
   out.timings.features_ms = sw.lap_ms();
-  return features;
 }
 
 Eigen::Isometry3d LidarFrontend::odometry_increment(const FeatureSet& curr, double dt_s,
@@ -129,7 +132,8 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
     throw std::invalid_argument("LidarFrontend: scan stamp goes back in time");
   FrontendResult out;
   out.stamp_s = scan.stamp_s;
-  const FeatureSet features = extract(scan, out);
+  extract(scan, out);
+  const FeatureSet& features = curr_features_;
   out.edge_features = features.less_sharp.size();
   out.surf_features = features.less_flat.size();
 
@@ -148,6 +152,8 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   out.T_world_lidar = mapped.T_world_lidar;
   out.mapped = mapped.registered && scans_ > 0;
   out.is_keyframe = mapped.is_keyframe;
+  out.mapping_iterations = mapped.iterations;
+  out.mapping_correspondences = mapped.correspondences;
   // The increment actually travelled (mapping's correction included) drives the next prediction.
   out.T_prev_curr = scans_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_.inverse() * out.T_world_lidar;
   if (scans_ > 0) {
@@ -158,7 +164,7 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   history_.emplace_back(scan.stamp_s, out.T_world_lidar);
   while (history_.size() > static_cast<std::size_t>(config_.deskew_velocity_window) + 1) history_.pop_front();
   last_stamp_s_ = scan.stamp_s;
-  prev_features_ = features;
+  std::swap(prev_features_, curr_features_);
   ++scans_;
   return out;
 }

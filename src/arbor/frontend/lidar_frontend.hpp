@@ -70,8 +70,10 @@ struct FrontendResult {
   bool is_keyframe = false;
   bool mapped = false;  ///< the pose was refined against the map (false: odometry / prediction only)
   FrontendTimings timings;
-  std::size_t edge_features = 0;  ///< less-sharp points of the scan
-  std::size_t surf_features = 0;  ///< less-flat points of the scan
+  std::size_t edge_features = 0;    ///< less-sharp points of the scan
+  std::size_t surf_features = 0;    ///< less-flat points of the scan
+  int mapping_iterations = 0;       ///< LM iterations of the scan-to-map registration
+  int mapping_correspondences = 0;  ///< edge + plane matches at its last association
   std::vector<std::string> warnings;
 };
 
@@ -93,12 +95,21 @@ class LidarFrontend {
   std::size_t scans_processed() const { return scans_; }
 
  private:
-  FeatureSet extract(const PointCloud& scan, FrontendResult& out);
+  /// The scan's features into curr_features_.
+  void extract(const PointCloud& scan, FrontendResult& out);
   Eigen::Isometry3d sweep_motion() const;
   Eigen::Isometry3d odometry_increment(const FeatureSet& curr, double dt_s, FrontendResult& out);
 
   LidarFrontendConfig config_;
+  // Each stage keeps its buffers from scan to scan: the images, labels and feature lists of a
+  // 64-beam scan are megabytes, and allocating them afresh costs more in page faults than the work.
   std::unique_ptr<RangeProjector> projector_;
+  Segmenter segmenter_;
+  FeatureExtractor extractor_;
+  Projection projection_;
+  std::vector<std::uint8_t> ground_;
+  Segmentation segmentation_;
+  FeatureSet curr_features_;
   ScanToScanOdometry odometry_;
   ScanToMapMapping mapping_;
   std::size_t scans_ = 0;

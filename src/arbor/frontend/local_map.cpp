@@ -23,11 +23,6 @@ void drop_non_finite(std::vector<Eigen::Vector3f>& points) {
   points = std::move(kept);
 }
 
-std::vector<Eigen::Vector3f> downsampled(std::vector<Eigen::Vector3f> points, double leaf_m) {
-  if (leaf_m <= 0.0 || points.empty()) return points;
-  return voxel_centroids(points, leaf_m);
-}
-
 }  // namespace
 
 void LocalMapConfig::validate() const {
@@ -39,7 +34,15 @@ void LocalMapConfig::validate() const {
           "must be finite and >= 0 (0 keeps all)");
 }
 
-LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) { config_.validate(); }
+LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
+  config_.validate();
+  if (config_.edge_leaf_m > 0.0) edge_grid_ = std::make_unique<VoxelGrid>(config_.edge_leaf_m);
+  if (config_.surf_leaf_m > 0.0) surf_grid_ = std::make_unique<VoxelGrid>(config_.surf_leaf_m);
+}
+
+LocalMap::~LocalMap() = default;
+LocalMap::LocalMap(LocalMap&&) noexcept = default;
+LocalMap& LocalMap::operator=(LocalMap&&) noexcept = default;
 
 void LocalMap::add_keyframe(MapKeyframe keyframe) {
   if (!keyframe.T_world_lidar.matrix().allFinite())
@@ -65,14 +68,23 @@ void LocalMap::prune() {
   keyframes_ = std::move(kept);
 }
 
+namespace {
+
+// The points of every keyframe, averaged per voxel of `grid` (all of them without a grid).
+template <class Member>
+std::vector<Eigen::Vector3f> gathered(const std::deque<MapKeyframe>& keyframes, Member member,
+                                      VoxelGrid* grid, std::vector<Eigen::Vector3f>& scratch) {
+  scratch.clear();
+  for (const auto& k : keyframes) scratch.insert(scratch.end(), (k.*member).begin(), (k.*member).end());
+  if (!grid || scratch.empty()) return scratch;
+  return grid->centroids(scratch);
+}
+
+}  // namespace
+
 void LocalMap::rebuild() {
-  std::vector<Eigen::Vector3f> edges, surfs;
-  for (const auto& k : keyframes_) {
-    edges.insert(edges.end(), k.edges.begin(), k.edges.end());
-    surfs.insert(surfs.end(), k.surfs.begin(), k.surfs.end());
-  }
-  edge_tree_ = KdTree3f(downsampled(std::move(edges), config_.edge_leaf_m));
-  surf_tree_ = KdTree3f(downsampled(std::move(surfs), config_.surf_leaf_m));
+  edge_tree_ = KdTree3f(gathered(keyframes_, &MapKeyframe::edges, edge_grid_.get(), scratch_));
+  surf_tree_ = KdTree3f(gathered(keyframes_, &MapKeyframe::surfs, surf_grid_.get(), scratch_));
 }
 
 }  // namespace arbor::frontend

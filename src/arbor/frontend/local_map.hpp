@@ -8,9 +8,11 @@
 
 #include <cstddef>
 #include <deque>
+#include <memory>
 #include <vector>
 
 #include "arbor/core/kdtree.hpp"
+#include "arbor/core/voxel_grid.hpp"
 
 namespace arbor::frontend {
 
@@ -32,6 +34,11 @@ struct MapKeyframe {
 class LocalMap {
  public:
   explicit LocalMap(const LocalMapConfig& config = {});
+  ~LocalMap();
+  LocalMap(LocalMap&&) noexcept;
+  LocalMap& operator=(LocalMap&&) noexcept;
+  LocalMap(const LocalMap&) = delete;
+  LocalMap& operator=(const LocalMap&) = delete;
   const LocalMapConfig& config() const { return config_; }
 
   /// Adds a keyframe, drops the ones now out of bounds and rebuilds both trees (the map changes
@@ -54,6 +61,8 @@ class LocalMap {
   std::deque<MapKeyframe> keyframes_;  ///< oldest first
   KdTree3f edge_tree_;
   KdTree3f surf_tree_;
+  std::unique_ptr<VoxelGrid> edge_grid_, surf_grid_;  ///< the map's leaves (null: leaf 0, keep all)
+  std::vector<Eigen::Vector3f> scratch_;
 };
 
 }  // namespace arbor::frontend

@@ -15,15 +15,18 @@ void require(bool ok, const char* field, const char* why) {
   if (!ok) throw std::invalid_argument(std::string("mapping.") + field + ": " + why);
 }
 
-std::vector<Eigen::Vector3f> finite_downsampled(const std::vector<FeaturePoint>& features, double leaf_m) {
-  std::vector<Eigen::Vector3f> pts;
-  pts.reserve(features.size());
+// The finite features, one per voxel of `grid` (all of them without a grid).
+void finite_downsampled(const std::vector<FeaturePoint>& features, VoxelGrid* grid,
+                        std::vector<Eigen::Vector3f>& finite, std::vector<Eigen::Vector3f>& out) {
+  finite.clear();
   for (const auto& f : features)
-    if (f.p.allFinite()) pts.push_back(f.p);
-  if (leaf_m <= 0.0 || pts.empty()) return pts;
-  std::vector<Eigen::Vector3f> out;
-  for (std::size_t i : voxel_representatives(pts, leaf_m)) out.push_back(pts[i]);
-  return out;
+    if (f.p.allFinite()) finite.push_back(f.p);
+  out.clear();
+  if (!grid || finite.empty()) {
+    out.swap(finite);
+    return;
+  }
+  for (std::size_t i : grid->representatives(finite)) out.push_back(finite[i]);
 }
 
 // The scan's points rotated into world axes but still centred on the sensor: the problem then
@@ -44,6 +47,11 @@ std::vector<Eigen::Vector3f> to_world(const std::vector<Eigen::Vector3f>& pts, c
   return out;
 }
 
+// The map's voxels are 0.2 m (edges) and 0.4 m (surfs): a query that moved 3 cm since its last
+// search almost always has the same 5 nearest map points, and LM steps after the first association
+// are millimetres to centimetres. Reusing those searches removes most of the later ones.
+constexpr double kMapMatchReuseM = 0.03;
+
 }  // namespace
 
 CorrespondenceConfig scan_to_map_edges() {
@@ -51,6 +59,7 @@ CorrespondenceConfig scan_to_map_edges() {
   c.line_neighbours = 5;
   c.line_min_eigen_ratio = 3.0;
   c.max_neighbour_dist_m = 1.0;
+  c.reuse_within_m = kMapMatchReuseM;
   return c;
 }
 
@@ -60,6 +69,7 @@ CorrespondenceConfig scan_to_map_planes() {
   c.plane_max_point_dist_m = 0.2;
   c.plane_min_spread_ratio = 0.02;
   c.max_neighbour_dist_m = 1.0;
+  c.reuse_within_m = kMapMatchReuseM;
   return c;
 }
 
@@ -84,7 +94,13 @@ void MappingConfig::validate() const {
 
 ScanToMapMapping::ScanToMapMapping(const MappingConfig& config) : config_(config), map_(config.local_map) {
   config_.validate();
+  if (config_.scan_edge_leaf_m > 0.0) edge_grid_ = std::make_unique<VoxelGrid>(config_.scan_edge_leaf_m);
+  if (config_.scan_surf_leaf_m > 0.0) surf_grid_ = std::make_unique<VoxelGrid>(config_.scan_surf_leaf_m);
 }
+
+ScanToMapMapping::~ScanToMapMapping() = default;
+ScanToMapMapping::ScanToMapMapping(ScanToMapMapping&&) noexcept = default;
+ScanToMapMapping& ScanToMapMapping::operator=(ScanToMapMapping&&) noexcept = default;
 
 void ScanToMapMapping::reset() {
   map_.clear();
@@ -149,8 +165,8 @@ bool ScanToMapMapping::align(const Eigen::Isometry3d& predicted, MappingResult& 
 
 MappingResult ScanToMapMapping::process(const FeatureSet& features, const Eigen::Isometry3d& predicted) {
   if (!predicted.matrix().allFinite()) throw std::invalid_argument("ScanToMapMapping: non-finite prediction");
-  scan_edges_ = finite_downsampled(features.less_sharp, config_.scan_edge_leaf_m);
-  scan_surfs_ = finite_downsampled(features.less_flat, config_.scan_surf_leaf_m);
+  finite_downsampled(features.less_sharp, edge_grid_.get(), finite_, scan_edges_);
+  finite_downsampled(features.less_flat, surf_grid_.get(), finite_, scan_surfs_);
 
   MappingResult r;
   r.T_world_lidar = predicted;

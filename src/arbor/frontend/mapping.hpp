@@ -12,8 +12,11 @@
 // max_keyframes covers only a few metres behind it.
 #include <Eigen/Geometry>
 
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "arbor/core/voxel_grid.hpp"
 #include "arbor/frontend/correspondences.hpp"
 #include "arbor/frontend/lm_solver.hpp"
 #include "arbor/frontend/local_map.hpp"
@@ -60,6 +63,11 @@ struct MappingResult {
 class ScanToMapMapping {
  public:
   explicit ScanToMapMapping(const MappingConfig& config = {});
+  ~ScanToMapMapping();
+  ScanToMapMapping(ScanToMapMapping&&) noexcept;
+  ScanToMapMapping& operator=(ScanToMapMapping&&) noexcept;
+  ScanToMapMapping(const ScanToMapMapping&) = delete;
+  ScanToMapMapping& operator=(const ScanToMapMapping&) = delete;
   const MappingConfig& config() const { return config_; }
 
   /// Registers `features` (LiDAR frame, deskewed to the scan stamp) starting from the predicted
@@ -83,6 +91,8 @@ class ScanToMapMapping {
   bool has_keyframe_ = false;
   Eigen::Isometry3d last_keyframe_ = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Vector3f> scan_edges_, scan_surfs_;  ///< of the last processed scan, LiDAR frame
+  std::unique_ptr<VoxelGrid> edge_grid_, surf_grid_;      ///< the scan's leaves (null: leaf 0, keep all)
+  std::vector<Eigen::Vector3f> finite_;                   ///< scratch
 };
 
 }  // namespace arbor::frontend
