@@ -2,8 +2,9 @@
 // spheres (a few overlapping blobs, with a branch to each), missing trees, grass, border objects.
 #include <algorithm>
 #include <cmath>
-#include <utility>
+#include <vector>
 
+#include "arbor/sim/row_planting.hpp"
 #include "arbor/sim/scene.hpp"
 #include "arbor/sim/scene_detail.hpp"
 
@@ -72,23 +73,22 @@ void add_tree(const OrchardConfig& o, const Terrain& terrain, float x, float y, 
 SceneParts generate_orchard(const SceneConfig& config) {
   config.validate();
   const OrchardConfig& o = config.orchard;
-  SceneLayout layout = orchard_layout(o);
-  Terrain terrain(config.terrain, config.seed, detail::terrain_extent(layout), detail::row_ridges(layout));
-  Solids solids;
-  for (std::size_t row = 0; row < layout.row_x_m.size(); ++row) {
-    CounterRng row_rng(stream_key(config.seed, Tag::Trees, row));
-    const std::vector<float> ys = detail::spaced_positions(
-        layout.row_y0_m, layout.row_y1_m, o.tree_spacing_min_m, o.tree_spacing_max_m, row_rng);
+  detail::RowPlanting planting;
+  planting.plant_row = [&](const detail::PlantRow& row, const Terrain& terrain, Solids& solids) {
+    CounterRng row_rng(stream_key(config.seed, Tag::Trees, row.index));
+    const std::vector<float> ys =
+        detail::spaced_positions(row.y0_m, row.y1_m, o.tree_spacing_min_m, o.tree_spacing_max_m, row_rng);
     for (std::size_t k = 0; k < ys.size(); ++k) {
-      CounterRng rng(stream_key(config.seed, Tag::Trees, row, k));
+      CounterRng rng(stream_key(config.seed, Tag::Trees, row.index, k));
       if (rng.bernoulli(o.missing_tree_probability)) continue;
-      add_tree(o, terrain, layout.row_x_m[row], ys[k], rng, solids);
+      add_tree(o, terrain, row.x_m, ys[k], rng, solids);
     }
-  }
-  detail::add_grass(layout.plot_with_headland(), o.grass_density_per_m2, o.grass_tuft_radius_m, terrain,
-                    stream_key(config.seed, Tag::Grass), solids);
-  detail::add_border_objects(config.border, terrain, config.seed, layout, solids);
-  return SceneParts{std::move(terrain), std::move(solids), std::move(layout)};
+  };
+  planting.ground_cover = [&](const SceneLayout& layout, const Terrain& terrain, Solids& solids) {
+    detail::add_grass(layout.plot_with_headland(), o.grass_density_per_m2, o.grass_tuft_radius_m, terrain,
+                      stream_key(config.seed, Tag::Grass), solids);
+  };
+  return detail::plant_rows(config, orchard_layout(o), planting);
 }
 
 }  // namespace arbor::sim

@@ -3,8 +3,9 @@
 // missing vines, grass in the alleys and weeds under the vines, border objects beyond the headlands.
 #include <algorithm>
 #include <cmath>
-#include <utility>
+#include <vector>
 
+#include "arbor/sim/row_planting.hpp"
 #include "arbor/sim/scene.hpp"
 #include "arbor/sim/scene_detail.hpp"
 
@@ -130,18 +131,16 @@ void add_ground_cover(const VineyardConfig& v, const SceneLayout& layout, const 
 SceneParts generate_vineyard(const SceneConfig& config) {
   config.validate();
   const VineyardConfig& v = config.vineyard;
-  SceneLayout layout = vineyard_layout(v);
-  Terrain terrain(config.terrain, config.seed, detail::terrain_extent(layout), detail::row_ridges(layout));
-  Solids solids;
-  for (std::size_t row = 0; row < layout.row_x_m.size(); ++row) {
-    const RowContext c{v, terrain, config.seed, row, layout.row_x_m[row], layout.row_y0_m, layout.row_y1_m};
+  detail::RowPlanting planting;
+  planting.plant_row = [&](const detail::PlantRow& row, const Terrain& terrain, Solids& solids) {
+    const RowContext c{v, terrain, config.seed, row.index, row.x_m, row.y0_m, row.y1_m};
     add_trellis(c, solids);
     add_vines(c, solids);
-  }
-  add_ground_cover(v, layout, terrain, config.seed, solids);
-  // Border objects last: they never change the rest of the scene.
-  detail::add_border_objects(config.border, terrain, config.seed, layout, solids);
-  return SceneParts{std::move(terrain), std::move(solids), std::move(layout)};
+  };
+  planting.ground_cover = [&](const SceneLayout& layout, const Terrain& terrain, Solids& solids) {
+    add_ground_cover(v, layout, terrain, config.seed, solids);
+  };
+  return detail::plant_rows(config, vineyard_layout(v), planting);
 }
 
 }  // namespace arbor::sim

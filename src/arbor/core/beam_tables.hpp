@@ -1,0 +1,22 @@
+#pragma once
+// Beam elevation tables of the spinning LiDARs that have presets, shared by the simulator's models
+// (sim/lidar_model.cpp) and the front end's sensor configs (frontend/sensor_config.cpp), so that a
+// simulated scan projects onto the front end's range image pixel for pixel. config/sensors/*.yaml
+// carry the same numbers. Every table is in degrees, one entry per beam, ring 0 = the lowest beam,
+// strictly increasing.
+#include <vector>
+
+namespace arbor {
+
+/// Ouster OS1-64 (both the 1024- and the 2048-column modes): 64 beams uniform over 45 deg,
+/// -22.5 + 45 k / 63 deg.
+std::vector<float> os1_64_elevation_deg();
+
+/// Velodyne HDL-64E, KITTI's sensor: 64 measured angles from +2.02 down to -24.71 deg (see the .cpp
+/// for the calibration they come from).
+std::vector<float> hdl_64e_elevation_deg();
+
+/// Velodyne VLP-16: 16 beams 2 deg apart over +-15 deg.
+std::vector<float> vlp_16_elevation_deg();
+
+}  // namespace arbor
