@@ -1,5 +1,6 @@
 // `arbor run`: the SLAM pipeline on a scan directory. Mode `loam` (issue 4): the LeGO-LOAM front
-// end alone, writing the trajectory, the map and a summary with timings, CPU rate and memory.
+// end alone, writing the trajectory, the map, a summary with timings, CPU rate and memory, and the
+// effective front-end config (config.yaml, which `--config` reads back to the same run).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 
 #include "arbor/core/voxel_grid.hpp"
 #include "arbor/frontend/lidar_frontend.hpp"
+#include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/ply.hpp"
 #include "arbor/io/scan_sequence.hpp"
@@ -25,7 +27,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunOptions {
-  std::string input, mode = "loam", out, sensor = "os1-64";
+  std::string input, mode = "loam", out, sensor = "os1-64", config_file;
+  bool sensor_given = false;  ///< --sensor was on the command line (it then overrides the config's)
   double map_voxel_m = 0.2;
   std::size_t max_frames = 0;
 };
@@ -115,15 +118,25 @@ nlohmann::json summary_json(const RunOptions& o, const FrameStats& f, const Traj
           {"warnings", f.warnings}};
 }
 
+/// The defaults or the --config file's, with an explicit --sensor on top. Read before anything is
+/// written, so that a bad config leaves --out untouched.
+frontend::LidarFrontendConfig frontend_config(const RunOptions& o) {
+  frontend::LidarFrontendConfig config;
+  if (!o.config_file.empty()) config = io::read_frontend_config(o.config_file);
+  if (o.config_file.empty() || o.sensor_given) config.sensor = frontend::sensor_preset(o.sensor);
+  config.validate();
+  return config;
+}
+
 int run_pipeline(const RunOptions& o) {
   if (o.mode != "loam")
     throw std::invalid_argument("mode '" + o.mode + "' needs loop closure, not built yet");
   const io::ScanSequence seq(o.input);
-  frontend::LidarFrontendConfig config;
-  config.sensor = frontend::sensor_preset(o.sensor);
-  config.validate();
+  const frontend::LidarFrontendConfig config = frontend_config(o);
   const fs::path out = o.out;
   fs::create_directories(out);
+  // Written first: a run that fails half-way still says how it was configured.
+  io::write_frontend_config(out / "config.yaml", config);
 
   frontend::LidarFrontend front(config);
   MapAccumulator map(o.map_voxel_m);
@@ -174,13 +187,21 @@ Runner register_run(CLI::App& app) {
       ->check(CLI::IsMember({"loam", "lego", "sc-ndt-icp"}))
       ->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->required();
-  sub->add_option("--sensor", o->sensor, "Sensor preset: os1-64, hdl-64e, vlp-16")->capture_default_str();
+  sub->add_option("--config", o->config_file,
+                  "Front-end config (YAML, see config/frontend/default.yaml); without it, the defaults");
+  CLI::Option* sensor =
+      sub->add_option("--sensor", o->sensor,
+                      "Sensor preset: os1-64, hdl-64e, vlp-16 (overrides the --config file's)")
+          ->capture_default_str();
   sub->add_option("--map-voxel", o->map_voxel_m, "Voxel size of the written map, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
-  return [o] { return run_pipeline(*o); };
+  return [o, sensor] {
+    o->sensor_given = sensor->count() > 0;
+    return run_pipeline(*o);
+  };
 }
 
 }  // namespace arbor::cli

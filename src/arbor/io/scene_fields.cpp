@@ -1,9 +1,4 @@
 // The key table of scene files and the writer / comparison built on it.
-#include <array>
-#include <charconv>
-#include <cstdio>
-#include <fstream>
-
 #include "arbor/io/detail/scene_fields.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/scene_yaml.hpp"
@@ -93,11 +88,6 @@ void bind_terrain(sim::TerrainConfig& object, std::vector<SceneField>& out) {
 
 }  // namespace
 
-const std::vector<std::string>& scene_sections() {
-  static const std::vector<std::string> sections{"vineyard", "orchard", "border", "terrain"};
-  return sections;
-}
-
 std::vector<SceneField> bind_scene_fields(sim::SceneConfig& config) {
   std::vector<SceneField> fields;
   bind_top(config, fields);
@@ -112,87 +102,32 @@ std::vector<SceneField> bind_scene_fields(sim::SceneConfig& config) {
 
 namespace {
 
-using detail::SceneField;
-
-std::string format_float(float v) {
-  std::array<char, 32> buf{};
-  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), res.ptr);
-}
-
-std::string quoted(const std::string& text) {
-  std::string out = "\"";
-  for (char ch : text) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      std::array<char, 8> buf{};
-      std::snprintf(buf.data(), buf.size(), "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(ch)));
-      out += buf.data();
-    } else {
-      out += ch;
-    }
-  }
-  return out + "\"";
-}
-
 /// A value as YAML text.
 struct Formatter {
-  std::string operator()(const float* v) const { return format_float(*v); }
-  std::string operator()(const int* v) const { return std::to_string(*v); }
-  std::string operator()(const std::uint64_t* v) const { return std::to_string(*v); }
-  std::string operator()(const bool* v) const { return *v ? "true" : "false"; }
-  std::string operator()(const std::string* v) const { return quoted(*v); }
-  std::string operator()(const sim::SceneKind* v) const { return sim::to_string(*v); }
-  std::string operator()(const std::vector<float>* v) const {
-    std::string out = "[";
-    for (std::size_t i = 0; i < v->size(); ++i) out += (i ? ", " : "") + format_float((*v)[i]);
-    return out + "]";
+  template <class T>
+  std::string operator()(const T* v) const {
+    return detail::value_text(*v);
   }
+  std::string operator()(const sim::SceneKind* v) const { return sim::to_string(*v); }
 };
 
 }  // namespace
 
 std::string scene_config_to_yaml(const sim::SceneConfig& config) {
   sim::SceneConfig copy = config;
-  std::string out = "# ArborSLAM scene: every key (see config/scenes/*.yaml for what they mean)\n";
-  std::string section;
-  for (const SceneField& f : detail::bind_scene_fields(copy)) {
-    if (f.section != section) {
-      section = f.section;
-      out += section + ":\n";
-    }
-    out += (section.empty() ? "" : "  ") + f.name + ": " + std::visit(Formatter{}, f.value) + "\n";
-  }
-  return out;
+  return "# ArborSLAM scene: every key (see config/scenes/*.yaml for what they mean)\n" +
+         detail::keys_to_yaml(detail::key_texts(detail::bind_scene_fields(copy), Formatter{}));
 }
 
 void write_scene_config(const std::filesystem::path& file, const sim::SceneConfig& config) {
-  const std::string text = scene_config_to_yaml(config);
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", "cannot open the scene file for writing");
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw FileError(file, "", "cannot write the scene file");
+  detail::write_config_file(file, scene_config_to_yaml(config), "cannot open the scene file for writing",
+                            "cannot write the scene file");
 }
 
 std::vector<std::string> scene_config_differences(const sim::SceneConfig& a, const sim::SceneConfig& b) {
   sim::SceneConfig copy_a = a;
   sim::SceneConfig copy_b = b;
-  const std::vector<SceneField> fa = detail::bind_scene_fields(copy_a);
-  const std::vector<SceneField> fb = detail::bind_scene_fields(copy_b);
-  std::vector<std::string> keys;
-  for (std::size_t i = 0; i < fa.size(); ++i) {
-    const bool equal = std::visit(
-        [&](auto* pa) {
-          using Ptr = decltype(pa);
-          return *pa == *std::get<Ptr>(fb[i].value);
-        },
-        fa[i].value);
-    if (!equal) keys.push_back(fa[i].key());
-  }
-  return keys;
+  return detail::differing_keys(detail::bind_scene_fields(copy_a), detail::bind_scene_fields(copy_b));
 }
 
 }  // namespace arbor::io

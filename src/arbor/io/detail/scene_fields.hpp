@@ -6,6 +6,7 @@
 #include <variant>
 #include <vector>
 
+#include "arbor/io/detail/yaml_fields.hpp"
 #include "arbor/sim/scene.hpp"
 
 namespace arbor::io::detail {
@@ -13,16 +14,8 @@ namespace arbor::io::detail {
 using SceneValue =
     std::variant<float*, int*, bool*, std::uint64_t*, std::string*, std::vector<float>*, sim::SceneKind*>;
 
-/// One key of a scene file bound to the field it sets.
-struct SceneField {
-  std::string section;  ///< empty at the top level
-  std::string name;
-  SceneValue value;
-  std::string key() const { return section.empty() ? name : section + "." + name; }
-};
-
-/// The sections a scene file may have besides its top-level keys, in file order.
-const std::vector<std::string>& scene_sections();
+/// One key of a scene file bound to the field it sets; sections are one level deep ("vineyard").
+using SceneField = BoundField<SceneValue>;
 
 /// Every field of `config`, in file order (top level first, then each section). A field missing
 /// here cannot be set from a file, so keep the table complete when SceneConfig grows.
