@@ -49,7 +49,7 @@ features:
   occlusion_jump_m: 0.3       # range step between consecutive points that marks an occlusion, m
   max_column_gap: 10          # consecutive points farther apart than this many columns are not adjacent
   parallel_beam_deg: 10       # rejected when both half-windows meet the beam below this angle, deg
-  threads: 1                  # rows in parallel: 0 = all cores (same result)
+  threads: 0                  # rows in parallel: 0 = all cores (same result)
 
 odometry:                     # scan-to-scan, two-step LM: planar (tz, roll, pitch) then edge (tx, ty, yaw)
   step_tolerance_rad: 0.0001  # converged when every angle increment is below this, rad
@@ -64,7 +64,7 @@ odometry:                     # scan-to-scan, two-step LM: planar (tz, roll, pit
     plane_max_point_dist_m: 0.2   # every neighbour within this of the fitted plane, m
     plane_min_spread_ratio: 0.02  # second / largest eigenvalue: rejects points along one scan line
     max_neighbour_dist_m: 3   # farthest neighbour used, m
-    reuse_within_m: 0         # a query that moved at most this far keeps its last match (0: search again), m
+    reuse_within_m: 0.03      # a query that moved at most this far keeps its last match (0: search again), m
   edge:                       # step 2 matching: sharp points to lines of the previous scan
     line_neighbours: 5
     line_min_eigen_ratio: 3
@@ -72,7 +72,7 @@ odometry:                     # scan-to-scan, two-step LM: planar (tz, roll, pit
     plane_max_point_dist_m: 0.2   # m
     plane_min_spread_ratio: 0.02
     max_neighbour_dist_m: 2   # m
-    reuse_within_m: 0         # m
+    reuse_within_m: 0.03      # m
   robust:
     kernel: bisquare          # none | loam | bisquare (Tukey)
     scale_per_median: 3       # kernel scale = this x the median correspondence distance ...
@@ -90,7 +90,7 @@ mapping:                      # scan-to-map, 6-DoF LM against the local map of k
   step_tolerance_rad: 0.00001 # converged when every angle increment is below this, rad
   step_tolerance_m: 0.0001    # ... and every translation increment below this, m
   scan_edge_leaf_m: 0.2       # voxel leaf of the scan's less-sharp points, m
-  scan_surf_leaf_m: 0.4       # voxel leaf of the scan's less-flat points, m
+  scan_surf_leaf_m: 0.5       # voxel leaf of the scan's less-flat points, m
   min_features: 100           # fewer scan points or matches: keep the prediction, warn
   keyframe_distance_m: 1      # a new keyframe after moving this far, m ...
   keyframe_angle_rad: 0.2     # ... or turning this much, rad

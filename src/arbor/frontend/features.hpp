@@ -43,7 +43,7 @@ struct FeatureConfig {
   double occlusion_jump_m = 0.3;    ///< range step between consecutive points that marks an occlusion
   int max_column_gap = 10;          ///< consecutive points farther apart (columns) are not adjacent
   double parallel_beam_deg = 10.0;  ///< rejected when both half-windows meet the beam below this angle
-  int threads = 1;                  ///< rows in parallel; 0 = all cores. The result does not depend on it
+  int threads = 0;                  ///< rows in parallel; 0 = all cores. The result does not depend on it
   /// Throws std::invalid_argument("features.<field>: <why>").
   void validate() const;
 };

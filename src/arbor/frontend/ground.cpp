@@ -1,5 +1,8 @@
 #include "arbor/frontend/ground.hpp"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -132,7 +135,10 @@ std::vector<std::uint8_t> extract_ground(const RangeImage& image, int ground_row
                                 config.min_bend_step_m * config.min_bend_step_m};
   std::vector<std::uint8_t> ground(image.range_m.size(), 0);
   const int last_pair_row = std::min(ground_rows, image.rows) - 2;
-  for (int c = 0; c < image.cols; ++c) labeller.label(c, last_pair_row, ground);
+  // Columns are independent and each writes only its own pixels: the same labels on any thread count.
+  tbb::parallel_for(tbb::blocked_range<int>(0, image.cols, 128), [&](const tbb::blocked_range<int>& cols) {
+    for (int c = cols.begin(); c != cols.end(); ++c) labeller.label(c, last_pair_row, ground);
+  });
   return ground;
 }
 

@@ -5,8 +5,6 @@
 #include <string>
 #include <utility>
 
-#include "arbor/core/voxel_grid.hpp"
-
 namespace arbor::frontend {
 
 namespace {
@@ -36,8 +34,8 @@ void LocalMapConfig::validate() const {
 
 LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
   config_.validate();
-  if (config_.edge_leaf_m > 0.0) edge_grid_ = std::make_unique<VoxelGrid>(config_.edge_leaf_m);
-  if (config_.surf_leaf_m > 0.0) surf_grid_ = std::make_unique<VoxelGrid>(config_.surf_leaf_m);
+  if (config_.edge_leaf_m > 0.0) edge_voxels_ = std::make_unique<VoxelCentroidMap>(config_.edge_leaf_m);
+  if (config_.surf_leaf_m > 0.0) surf_voxels_ = std::make_unique<VoxelCentroidMap>(config_.surf_leaf_m);
 }
 
 LocalMap::~LocalMap() = default;
@@ -49,6 +47,9 @@ void LocalMap::add_keyframe(MapKeyframe keyframe) {
     throw std::invalid_argument("LocalMap::add_keyframe: non-finite keyframe pose");
   drop_non_finite(keyframe.edges);
   drop_non_finite(keyframe.surfs);
+  // Voxelise first: a point beyond the voxel index range throws here, with the map unchanged.
+  if (edge_voxels_) edge_voxels_->add(keyframe.edges);
+  if (surf_voxels_) surf_voxels_->add(keyframe.surfs);
   keyframes_.push_back(std::move(keyframe));
   prune();
   rebuild();
@@ -56,35 +57,50 @@ void LocalMap::add_keyframe(MapKeyframe keyframe) {
 
 void LocalMap::clear() {
   keyframes_.clear();
+  if (edge_voxels_) edge_voxels_->clear();
+  if (surf_voxels_) surf_voxels_->clear();
   rebuild();
 }
 
 void LocalMap::prune() {
   const Eigen::Vector3d newest = keyframes_.back().T_world_lidar.translation();
   std::deque<MapKeyframe> kept;
+  std::size_t beyond_cap = 0;
   for (auto& k : keyframes_)
-    if ((k.T_world_lidar.translation() - newest).norm() <= config_.radius_m) kept.push_back(std::move(k));
-  while (kept.size() > static_cast<std::size_t>(config_.max_keyframes)) kept.pop_front();
+    if ((k.T_world_lidar.translation() - newest).norm() <= config_.radius_m) ++beyond_cap;
+  beyond_cap = beyond_cap > static_cast<std::size_t>(config_.max_keyframes)
+                   ? beyond_cap - static_cast<std::size_t>(config_.max_keyframes)
+                   : 0;
+  for (auto& k : keyframes_) {
+    const bool near = (k.T_world_lidar.translation() - newest).norm() <= config_.radius_m;
+    if (near && beyond_cap == 0) {
+      kept.push_back(std::move(k));
+      continue;
+    }
+    if (near) --beyond_cap;  // the oldest of the near ones go first
+    if (edge_voxels_) edge_voxels_->remove(k.edges);
+    if (surf_voxels_) surf_voxels_->remove(k.surfs);
+  }
   keyframes_ = std::move(kept);
 }
 
 namespace {
 
-// The points of every keyframe, averaged per voxel of `grid` (all of them without a grid).
+// The map's points: the voxel centroids, or every keyframe point when the leaf is 0.
 template <class Member>
-std::vector<Eigen::Vector3f> gathered(const std::deque<MapKeyframe>& keyframes, Member member,
-                                      VoxelGrid* grid, std::vector<Eigen::Vector3f>& scratch) {
-  scratch.clear();
-  for (const auto& k : keyframes) scratch.insert(scratch.end(), (k.*member).begin(), (k.*member).end());
-  if (!grid || scratch.empty()) return scratch;
-  return grid->centroids(scratch);
+std::vector<Eigen::Vector3f> map_points(const std::deque<MapKeyframe>& keyframes, Member member,
+                                        const VoxelCentroidMap* voxels) {
+  if (voxels) return voxels->centroids();
+  std::vector<Eigen::Vector3f> all;
+  for (const auto& k : keyframes) all.insert(all.end(), (k.*member).begin(), (k.*member).end());
+  return all;
 }
 
 }  // namespace
 
 void LocalMap::rebuild() {
-  edge_tree_ = KdTree3f(gathered(keyframes_, &MapKeyframe::edges, edge_grid_.get(), scratch_));
-  surf_tree_ = KdTree3f(gathered(keyframes_, &MapKeyframe::surfs, surf_grid_.get(), scratch_));
+  edge_tree_ = KdTree3f(map_points(keyframes_, &MapKeyframe::edges, edge_voxels_.get()));
+  surf_tree_ = KdTree3f(map_points(keyframes_, &MapKeyframe::surfs, surf_voxels_.get()));
 }
 
 }  // namespace arbor::frontend

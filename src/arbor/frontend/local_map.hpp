@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "arbor/core/kdtree.hpp"
-#include "arbor/core/voxel_grid.hpp"
+#include "arbor/core/voxel_centroid_map.hpp"
 
 namespace arbor::frontend {
 
@@ -61,8 +61,9 @@ class LocalMap {
   std::deque<MapKeyframe> keyframes_;  ///< oldest first
   KdTree3f edge_tree_;
   KdTree3f surf_tree_;
-  std::unique_ptr<VoxelGrid> edge_grid_, surf_grid_;  ///< the map's leaves (null: leaf 0, keep all)
-  std::vector<Eigen::Vector3f> scratch_;
+  /// The centroids of the keyframes' points per voxel, kept as keyframes come and go (null: leaf
+  /// 0, the trees hold every point).
+  std::unique_ptr<VoxelCentroidMap> edge_voxels_, surf_voxels_;
 };
 
 }  // namespace arbor::frontend

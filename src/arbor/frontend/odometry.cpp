@@ -77,12 +77,19 @@ OdometryStepStats run_step(const StepInput& step, const OdometryConfig& config, 
 
 }  // namespace
 
+namespace {
+// As in mapping (kMapMatchReuseM): the previous scan's features are sparser than a map, so a query
+// that moved 3 cm almost always finds the same neighbours again.
+constexpr double kScanMatchReuseM = 0.03;
+}  // namespace
+
 CorrespondenceConfig scan_to_scan_planes() {
   CorrespondenceConfig c;
   c.plane_neighbours = 5;
   c.plane_max_point_dist_m = 0.2;
   c.plane_min_spread_ratio = 0.02;
   c.max_neighbour_dist_m = 3.0;
+  c.reuse_within_m = kScanMatchReuseM;
   return c;
 }
 
@@ -91,6 +98,7 @@ CorrespondenceConfig scan_to_scan_edges() {
   c.line_neighbours = 5;
   c.line_min_eigen_ratio = 3.0;
   c.max_neighbour_dist_m = 2.0;
+  c.reuse_within_m = kScanMatchReuseM;
   return c;
 }
 

@@ -76,6 +76,7 @@ Leftovers group_leftovers(const RangeImage& image, const std::vector<std::int32_
   }
   l.groups = UnionFind(l.pixel_of.size());
   std::vector<std::int32_t> first_of_comp(kept.size(), -1);
+  std::vector<std::int32_t> seen;
   for (std::size_t i = 0; i < l.pixel_of.size(); ++i) {
     const std::size_t k = l.pixel_of[i];
     std::int32_t& first = first_of_comp[static_cast<std::size_t>(comp[k])];
@@ -83,14 +84,16 @@ Leftovers group_leftovers(const RangeImage& image, const std::vector<std::int32_
     l.groups.unite(first, static_cast<std::int32_t>(i));
     const int r = static_cast<int>(k / static_cast<std::size_t>(image.cols));
     const int c = static_cast<int>(k % static_cast<std::size_t>(image.cols));
+    seen.clear();
     for_window(image, r, c, config, [&](std::size_t q) {
       if (comp[q] < 0 || !close_ranges(image.range_m[k], image.range_m[q], config)) return;
       if (slot[q] >= 0) {
         l.groups.unite(static_cast<std::int32_t>(i), slot[q]);
-      } else {
-        l.sighted.emplace_back(static_cast<std::int32_t>(i), comp[q]);
+      } else if (std::find(seen.begin(), seen.end(), comp[q]) == seen.end()) {
+        seen.push_back(comp[q]);  // a kept component is sighted once per pixel, however often
       }
     });
+    for (const std::int32_t kc : seen) l.sighted.emplace_back(static_cast<std::int32_t>(i), kc);
   }
   std::sort(l.sighted.begin(), l.sighted.end());
   l.sighted.erase(std::unique(l.sighted.begin(), l.sighted.end()), l.sighted.end());
