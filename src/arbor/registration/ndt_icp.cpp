@@ -1,0 +1,149 @@
+#include "arbor/registration/ndt_icp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "arbor/core/voxel_grid.hpp"
+
+namespace arbor::registration {
+
+namespace {
+
+void require(bool ok, const char* field, const char* why) {
+  if (!ok) throw std::invalid_argument(std::string("ndt_icp.") + field + ": " + why);
+}
+
+// The finite points, one centroid per voxel (all finite points when leaf_m is 0).
+std::vector<Eigen::Vector3f> reduced(const std::vector<Eigen::Vector3f>& points, double leaf_m) {
+  std::vector<Eigen::Vector3f> finite;
+  finite.reserve(points.size());
+  for (const auto& p : points)
+    if (p.allFinite()) finite.push_back(p);
+  if (leaf_m <= 0.0 || finite.empty()) return finite;
+  return voxel_centroids(finite, leaf_m);
+}
+
+}  // namespace
+
+NdtConfig NdtIcpConfig::coarse_ndt() {
+  NdtConfig c;
+  c.resolution_m = 1.0;
+  c.coarse_resolutions_m = {2.0};
+  return c;
+}
+
+IcpConfig NdtIcpConfig::fine_icp() {
+  IcpConfig c;
+  c.max_correspondence_distance_m = 0.5;
+  return c;
+}
+
+void NdtIcpConfig::validate() const {
+  ndt.validate();
+  icp.validate();
+  require(std::isfinite(ndt_leaf_m) && ndt_leaf_m >= 0.0, "ndt_leaf_m", "must be finite and >= 0");
+  require(std::isfinite(max_fitness) && max_fitness > 0.0, "max_fitness", "must be finite and > 0");
+  require(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0, "min_inlier_ratio", "must be in [0, 1]");
+  require(max_alternative_ratio > 0.0 && max_alternative_ratio <= 1.0, "max_alternative_ratio",
+          "must be in (0, 1]");
+  for (const auto& o : start_offsets_m) require(o.allFinite(), "start_offsets_m", "must be finite");
+  for (const double y : start_yaws_rad) require(std::isfinite(y), "start_yaws_rad", "must be finite");
+}
+
+std::vector<Eigen::Vector3d> along_track_offsets(double reach_m, double step_m) {
+  if (!(step_m > 0.0) || !(reach_m >= 0.0) || !std::isfinite(reach_m))
+    throw std::invalid_argument("along_track_offsets: step_m > 0 and a finite reach_m >= 0 expected");
+  std::vector<Eigen::Vector3d> out;
+  for (double d = step_m; d <= reach_m + 1e-9; d += step_m) {
+    out.emplace_back(d, 0.0, 0.0);
+    out.emplace_back(-d, 0.0, 0.0);
+  }
+  return out;
+}
+
+namespace {
+
+// One start: NDT on the reduced clouds, then ICP on the clouds as given.
+RegistrationResult align_from(const std::vector<Eigen::Vector3f>& source,
+                              const std::vector<Eigen::Vector3f>& ndt_source,
+                              const std::vector<const NdtGrid*>& grids,
+                              const std::vector<Eigen::Vector3f>& ndt_target, const IcpTarget& icp_target,
+                              const Eigen::Isometry3d& guess, const NdtIcpConfig& config) {
+  RegistrationResult coarse;
+  if (!grids.empty()) coarse = ndt_align(ndt_source, grids, ndt_target, guess, config.ndt);
+  // NDT's pose is taken whenever it moved at all and stayed finite: it often stops at the
+  // iteration cap while already well inside ICP's basin.
+  const bool use_coarse = coarse.T_target_source.matrix().allFinite() && coarse.ndt_iterations > 0;
+  RegistrationResult r =
+      icp_align(source, icp_target, use_coarse ? coarse.T_target_source : guess, config.icp);
+  r.ndt_iterations = coarse.ndt_iterations;
+  r.iterations = coarse.ndt_iterations + r.icp_iterations;
+  r.ndt_score = coarse.ndt_score;
+  if (!use_coarse) {
+    const std::string why = grids.empty() ? "too few target cubes" : coarse.message;
+    r.message = "ndt: " + why + (r.message.empty() ? "" : "; icp: " + r.message);
+  }
+  return r;
+}
+
+}  // namespace
+
+RegistrationResult ndt_icp_align(const std::vector<Eigen::Vector3f>& source,
+                                 const std::vector<Eigen::Vector3f>& target, const Eigen::Isometry3d& guess,
+                                 const NdtIcpConfig& config) {
+  config.validate();
+  if (!guess.matrix().allFinite()) {
+    RegistrationResult r;
+    r.T_target_source = guess;
+    r.message = "ndt-icp: non-finite initial guess";
+    return r;
+  }
+  const auto ndt_source = reduced(source, config.ndt_leaf_m);
+  const auto ndt_target = reduced(target, config.ndt_leaf_m);
+  // The target is prepared once for every start: NDT's cubes per stage and ICP's tree and normals.
+  std::vector<NdtGrid> grids;
+  std::vector<const NdtGrid*> stages;
+  std::vector<double> sides = config.ndt.coarse_resolutions_m;
+  sides.push_back(config.ndt.resolution_m);
+  for (double side : sides) {
+    grids.emplace_back(ndt_target, side, config.ndt.min_points_per_cell, config.ndt.min_eigen_ratio);
+  }
+  for (const NdtGrid& g : grids)
+    if (g.cells() > 0) stages.push_back(&g);
+  if (!stages.empty() && stages.back() != &grids.back()) stages.clear();  // the final stage must be usable
+  const IcpTarget icp_target(target, config.icp.normal_neighbours);
+
+  std::vector<Eigen::Vector3d> offsets{Eigen::Vector3d::Zero()};
+  offsets.insert(offsets.end(), config.start_offsets_m.begin(), config.start_offsets_m.end());
+  std::vector<double> yaws{0.0};
+  yaws.insert(yaws.end(), config.start_yaws_rad.begin(), config.start_yaws_rad.end());
+  std::vector<RegistrationResult> results;
+  for (const double yaw : yaws) {
+    for (const Eigen::Vector3d& offset : offsets) {
+      const Eigen::Isometry3d start =
+          guess * Eigen::Translation3d(offset) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+      results.push_back(align_from(source, ndt_source, stages, ndt_target, icp_target, start, config));
+    }
+  }
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < results.size(); ++i)
+    if (results[i].converged && (!results[best].converged || results[i].fitness < results[best].fitness))
+      best = i;
+  RegistrationResult r = results[best];
+  r.starts = static_cast<int>(results.size());
+  for (const RegistrationResult& other : results) {
+    const double apart = (other.T_target_source.translation() - r.T_target_source.translation()).norm();
+    if (other.converged && apart > 0.5)
+      r.alternative_fitness = std::min(r.alternative_fitness, other.fitness);
+  }
+  return r;
+}
+
+bool accepted(const RegistrationResult& result, const NdtIcpConfig& config) {
+  return result.converged && result.fitness <= config.max_fitness &&
+         result.inlier_ratio >= config.min_inlier_ratio;
+}
+
+}  // namespace arbor::registration

@@ -1,0 +1,60 @@
+#pragma once
+// The paper's loop-constraint registration: NDT coarse alignment from the initial guess (robust to
+// a poor guess, cheap), then ICP fine alignment from NDT's result (accurate), then one score for
+// the result that decides whether the loop is accepted (fitness below a threshold).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <vector>
+
+#include "arbor/registration/icp.hpp"
+#include "arbor/registration/ndt.hpp"
+#include "arbor/registration/registration_result.hpp"
+
+namespace arbor::registration {
+
+struct NdtIcpConfig {
+  NdtConfig ndt = coarse_ndt();
+  IcpConfig icp = fine_icp();
+  /// Voxel leaf the source and target are reduced to before NDT (0: as given), m. ICP uses the
+  /// clouds as given.
+  double ndt_leaf_m = 0.5;
+  /// The loop is accepted when converged and fitness <= this, m^2 (the paper's alignment-score
+  /// threshold; LeGO-LOAM's historyKeyframeFitnessScore is 0.3).
+  double max_fitness = 0.3;
+  double min_inlier_ratio = 0.3;  ///< and at least this share of the source has a target point near
+  /// Further starts: the guess with the source moved by each offset (source frame, m). A row of
+  /// vines repeats every metre or so, and a registration started more than half a vine off settles
+  /// one vine off with a fitness nearly as good; trying starts along the direction of travel (where
+  /// odometry drifts) and keeping the best tells the two apart, and says when they cannot be.
+  std::vector<Eigen::Vector3d> start_offsets_m;
+  /// And each of those starts also turned by each of these yaws (about the source's z axis, rad):
+  /// NDT's 1-2 m cubes pull in a yaw error of about 8 deg, not 15.
+  std::vector<double> start_yaws_rad;
+  /// Accepted only when fitness <= this x alternative_fitness (an unambiguous solution).
+  double max_alternative_ratio = 0.9;
+  void validate() const;  ///< throws std::invalid_argument naming the field
+
+  /// ICP from NDT's result: correspondences within 0.5 m (1 m lets a vine row slide by one plant).
+  static IcpConfig fine_icp();
+  /// NDT for loop verification: 1 m cubes only. Coarser cubes see a vineyard row as uniform along
+  /// its length and drift along it (test_ndt: 0.8 m from the true pose at 4 m cubes); a guess far
+  /// off is handled by start_offsets_m instead.
+  static NdtConfig coarse_ndt();
+};
+
+/// Starts along the source's x axis (its direction of travel) every step_m out to +-reach_m.
+std::vector<Eigen::Vector3d> along_track_offsets(double reach_m, double step_m);
+
+/// NDT then ICP, from the guess and from each start offset, keeping the lowest fitness. The result's
+/// ndt_iterations / icp_iterations are per stage, converged is ICP's (NDT failing is reported in message, and
+/// ICP then starts from the guess), fitness, inlier ratio and information are score_alignment()'s at the
+/// final transform.
+RegistrationResult ndt_icp_align(const std::vector<Eigen::Vector3f>& source,
+                                 const std::vector<Eigen::Vector3f>& target, const Eigen::Isometry3d& guess,
+                                 const NdtIcpConfig& config = {});
+
+/// True when the result passes the config's acceptance test (converged, fitness, inlier ratio).
+bool accepted(const RegistrationResult& result, const NdtIcpConfig& config);
+
+}  // namespace arbor::registration
