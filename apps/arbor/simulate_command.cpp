@@ -38,6 +38,7 @@ struct SimulateOptions {
   double duration_s = 0.0;
   std::uint64_t seed = 1;
   int threads = 0;
+  std::size_t every = 1;
   bool force = false, no_world = false;
 };
 
@@ -98,7 +99,8 @@ int run_simulate(const SimulateOptions& o) {
   const sim::ScanSimulator simulator(scene.world, model, sim::ScanSimConfig{o.seed, o.threads});
 
   const double period = model.scan_period_s();
-  const auto scans = static_cast<std::size_t>(std::floor(path.duration_s() / period));
+  const auto sweeps = static_cast<std::size_t>(std::floor(path.duration_s() / period));
+  const std::size_t scans = (sweeps + o.every - 1) / o.every;  // sweeps 0, every, 2 every, ...
   if (scans == 0) throw std::invalid_argument("the route is shorter than one scan period");
   if (o.format != "pcd") fs::create_directories(out / "velodyne");
   if (o.format != "bin") fs::create_directories(out / "pcd");
@@ -107,8 +109,9 @@ int run_simulate(const SimulateOptions& o) {
   Progress progress("simulate", scans);
   std::size_t points = 0;
   for (std::size_t i = 0; i < scans; ++i) {
-    const double t = static_cast<double>(i) * period;
-    const PointCloud scan = simulator.simulate(path, t, i);
+    const std::size_t sweep = i * o.every;  // the scan's noise is the sweep's: --every keeps a subset
+    const double t = static_cast<double>(sweep) * period;
+    const PointCloud scan = simulator.simulate(path, t, sweep);
     points += scan.size();
     write_scan(out, o.format, i, scan);
     gt.stamps_s.push_back(t);
@@ -132,6 +135,7 @@ int run_simulate(const SimulateOptions& o) {
                    {"sensor", model.name},
                    {"seed", o.seed},
                    {"scans", scans},
+                   {"every", o.every},
                    {"points_per_scan_mean", static_cast<double>(points) / static_cast<double>(scans)},
                    {"duration_s", path.duration_s()},
                    {"length_m", gt.length_m()},
@@ -177,6 +181,11 @@ Runner register_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "Ray-casting threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  sub->add_option("--every", o->every,
+                  "Keep every Nth sweep only (a keyframe-rate recording for loop-detection tests; the "
+                  "front end needs every sweep)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_flag("--force", o->force, "Replace a recording already in --out");
   sub->add_flag("--no-world", o->no_world, "Do not write world.ply (the world's point sample)");

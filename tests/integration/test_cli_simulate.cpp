@@ -120,5 +120,23 @@ TEST(CliSimulate, GnssGroundTruthScoresTheExactPosesAtRtkNoise) {
   EXPECT_GT(j["ape"]["rmse"].get<double>(), 0.002);  // the noise is really there
 }
 
+TEST(CliSimulate, EveryKeepsEveryNthSweepWithItsTrueTimeAndPose) {
+  const auto all = test::scratch_dir("cli_sim_every") / "all";
+  const auto some = test::scratch_dir("cli_sim_every") / "some";
+  ASSERT_EQ(test::run_command(simulate(all, "2", "")).exit_code, 0);
+  ASSERT_EQ(test::run_command(simulate(some, "2", "--every 5")).exit_code, 0);
+  const auto t_all = io::read_times(all / "times.txt");
+  const auto t_some = io::read_times(some / "times.txt");
+  ASSERT_EQ(t_some.size(), (t_all.size() + 4) / 5);
+  const Trajectory p_all = io::read_kitti_trajectory(all / "poses.txt");
+  const Trajectory p_some = io::read_kitti_trajectory(some / "poses.txt");
+  for (std::size_t i = 0; i < t_some.size(); ++i) {
+    EXPECT_DOUBLE_EQ(t_some[i], t_all[5 * i]);
+    EXPECT_TRUE(p_some.poses[i].isApprox(p_all.poses[5 * i], 1e-9));
+  }
+  // Scan i of the subset is sweep 5 i of the full recording, noise included.
+  EXPECT_EQ(bytes_of(some / "velodyne" / "000001.bin"), bytes_of(all / "velodyne" / "000005.bin"));
+  EXPECT_NE(test::run_command(simulate(some, "2", "--every 0 --force")).exit_code, 0);
+}
 }  // namespace
 }  // namespace arbor
