@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps configure build test demo bench format format-check clean
+.PHONY: all deps bench-deps configure build test demo bench format format-check clean
 
 all: build
 
@@ -26,7 +26,11 @@ test: build
 demo: build
 	@bash scripts/demo.sh $(ARBOR) $(DATA_DIR) $(DEMO_DIR)
 
-bench: build
+bench-deps:
+	@bash scripts/install-deps.sh --bench
+
+bench: bench-deps configure
+	@cmake --build $(BUILD_DIR) -j$(JOBS)
 	@bash scripts/bench.sh $(BUILD_DIR) $(DATA_DIR)
 
 format:

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian package that ArborSLAM's build, tests, demo and benchmarks need.
 # Idempotent: packages already installed are skipped, and apt-get update runs at most once.
-# Usage: scripts/install-deps.sh            (as root, or with sudo available)
+# Usage: scripts/install-deps.sh [--bench]  (as root, or with sudo available)
+#   --bench also installs PCL, the peer the registration benchmark compares against (about 1.5 GB
+#   with VTK and Qt: kept out of `make test` and `make demo`, which never need it).
 set -euo pipefail
 
 packages=(
@@ -19,6 +21,9 @@ packages=(
   libbenchmark-dev
   libpng-dev           # top-view pictures (sim)
 )
+if [ "${1:-}" = "--bench" ]; then
+  packages+=(libpcl-dev)  # the PCL peer in bench_registration only, never in the library
+fi
 
 missing=()
 for p in "${packages[@]}"; do

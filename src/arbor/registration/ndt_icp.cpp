@@ -143,7 +143,8 @@ RegistrationResult ndt_icp_align(const std::vector<Eigen::Vector3f>& source,
 
 bool accepted(const RegistrationResult& result, const NdtIcpConfig& config) {
   return result.converged && result.fitness <= config.max_fitness &&
-         result.inlier_ratio >= config.min_inlier_ratio;
+         result.inlier_ratio >= config.min_inlier_ratio &&
+         result.fitness <= config.max_alternative_ratio * result.alternative_fitness;
 }
 
 }  // namespace arbor::registration

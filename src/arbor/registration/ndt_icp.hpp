@@ -20,8 +20,12 @@ struct NdtIcpConfig {
   /// clouds as given.
   double ndt_leaf_m = 0.5;
   /// The loop is accepted when converged and fitness <= this, m^2 (the paper's alignment-score
-  /// threshold; LeGO-LOAM's historyKeyframeFitnessScore is 0.3).
-  double max_fitness = 0.3;
+  /// threshold). LeGO-LOAM's 0.3 (historyKeyframeFitnessScore) cannot reject anything once the
+  /// correspondences are cut at 0.5 m (fitness <= 0.25). Measured true alignments: 0.017-0.030
+  /// (real pair, KITTI, vineyard submaps), 0.048-0.050 (a vineyard headland seen the other way);
+  /// wrong ones from 0.055: fitness alone cannot tell them apart, the ambiguity test below does
+  /// most of the work and this bound rejects the gross failures.
+  double max_fitness = 0.1;
   double min_inlier_ratio = 0.3;  ///< and at least this share of the source has a target point near
   /// Further starts: the guess with the source moved by each offset (source frame, m). A row of
   /// vines repeats every metre or so, and a registration started more than half a vine off settles
