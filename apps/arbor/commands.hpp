@@ -20,4 +20,7 @@ Runner register_simulate(CLI::App& app);
 /// `arbor run`: SLAM on a scan directory.
 Runner register_run(CLI::App& app);
 
+/// `arbor loops`: loop detection and verification scored against ground truth.
+Runner register_loops(CLI::App& app);
+
 }  // namespace arbor::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add(arbor::cli::register_info(app));
   add(arbor::cli::register_simulate(app));
   add(arbor::cli::register_run(app));
+  add(arbor::cli::register_loops(app));
 
   try {
     app.parse(argc, argv);
