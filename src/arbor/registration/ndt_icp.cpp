@@ -30,7 +30,6 @@ std::vector<Eigen::Vector3f> reduced(const std::vector<Eigen::Vector3f>& points,
 NdtConfig NdtIcpConfig::coarse_ndt() {
   NdtConfig c;
   c.resolution_m = 1.0;
-  c.coarse_resolutions_m = {2.0};
   return c;
 }
 

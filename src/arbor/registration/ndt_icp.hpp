@@ -18,7 +18,7 @@ struct NdtIcpConfig {
   IcpConfig icp = fine_icp();
   /// Voxel leaf the source and target are reduced to before NDT (0: as given), m. ICP uses the
   /// clouds as given.
-  double ndt_leaf_m = 0.5;
+  double ndt_leaf_m = 0.25;
   /// The loop is accepted when converged and fitness <= this, m^2 (the paper's alignment-score
   /// threshold). LeGO-LOAM's 0.3 (historyKeyframeFitnessScore) cannot reject anything once the
   /// correspondences are cut at 0.5 m (fitness <= 0.25). Measured true alignments: 0.017-0.030
