@@ -2,7 +2,7 @@ file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${_bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE arbor::io arbor::eval arbor::sim arbor::frontend arbor::registration
+  target_link_libraries(${name} PRIVATE arbor::io arbor::eval arbor::sim arbor::frontend arbor::registration arbor::loop
                                         benchmark::benchmark arbor_warnings)
   target_compile_definitions(${name} PRIVATE ARBOR_DATA_DIR="${ARBOR_DATA_DIR}")
 endforeach()
