@@ -114,3 +114,28 @@ TEST(NdtIcp, DegenerateInputIsNotAcceptedAndBadConfigsThrow) {
   wrong.min_inlier_ratio = 2.0;
   EXPECT_THROW(wrong.validate(), std::invalid_argument);
 }
+
+TEST(NdtIcp, AScanFromAnotherRowIsNotAcceptedAsTheSamePlace) {
+  // What a wrong-row Scan Context match hands to verification: the same y in alleys 10 and 12
+  // (6 m apart), the guess "same place" (identity) with the loop pipeline's starts.
+  ar::NdtIcpConfig config;
+  config.start_offsets_m = ar::along_track_offsets(2.4, 1.2);
+  config.start_yaws_rad = {-0.14, 0.14};
+  int accepted_wrong = 0;
+  for (const double y : {40.0, 75.0, 110.0}) {
+    const fx::Pair pair =
+        fx::vineyard_submap_pair(fx::alley_pose(10, y, 0.0), fx::alley_pose(12, y, 0.0), 3.0, 0.3);
+    const ar::RegistrationResult r =
+        ar::ndt_icp_align(pair.source, pair.target, Eigen::Isometry3d::Identity(), config);
+    const fx::PoseError e = fx::pose_error(r.T_target_source, pair.T_target_source);
+    std::printf(
+        "alleys 10 / 12 at y = %.0f: %s, fitness %.4f, rival %.4f, inliers %.2f, %.2f m off the truth\n", y,
+        ar::accepted(r, config) ? "ACCEPTED" : "rejected", r.fitness, r.alternative_fitness, r.inlier_ratio,
+        e.trans_m);
+    // Accepting is only harmless when the transform found is the true one (6 m across).
+    accepted_wrong += ar::accepted(r, config) && !success(r, pair.T_target_source);
+  }
+  // Measured: all three rejected by the ambiguity test (fitness 0.044-0.048 within 2-4 % of the
+  // best start 0.5 m or more away); by fitness alone (<= 0.1) all three would have been accepted.
+  EXPECT_EQ(accepted_wrong, 0);
+}
