@@ -111,7 +111,7 @@ TEST(LidarFrontend, Kitti00And07FirstTenFrames) {
   const RunErrors e00 = run_kitti("00", "00_semantickitti.txt");
   EXPECT_LT(e00.median_rpe_m, 0.03);
   EXPECT_LT(e00.median_rpe_deg, 0.1);
-  EXPECT_LT(e00.drift_percent, 2.0);
+  EXPECT_LT(e00.drift_percent, 1.5);
   const RunErrors e07 = run_kitti("07", "07.txt");
   EXPECT_LT(e07.median_rpe_m, 0.02);
   EXPECT_LT(e07.drift_percent * e07.distance_m / 100.0, 0.05);
@@ -149,6 +149,11 @@ TEST(LidarFrontend, SimulatedVineyardShortRouteDriftsLittle) {
     truth.push_back(path.pose(t));
   }
   const RunErrors e = errors(truth, est);
+  double ape_sq = 0.0;  // APE with the first poses aligned: both trajectories start at identity
+  for (std::size_t k = 0; k < est.size(); ++k)
+    ape_sq += ((truth.front().inverse() * truth[k]).translation() - est[k].translation()).squaredNorm();
+  const double ape_rmse_m = std::sqrt(ape_sq / static_cast<double>(est.size()));
+  std::printf("vineyard short, APE rmse %.1f mm (first poses aligned)\n", ape_rmse_m * 1e3);
   std::printf("vineyard short, %d scans: median RPE %.1f mm %.3f deg, max %.1f mm, drift %.2f %% of %.1f m\n",
               kScans, e.median_rpe_m * 1e3, e.median_rpe_deg, e.max_rpe_m * 1e3, e.drift_percent,
               e.distance_m);
@@ -162,6 +167,7 @@ TEST(LidarFrontend, SimulatedVineyardShortRouteDriftsLittle) {
   // chassis vibration inside a sweep, which a constant-velocity deskew cannot model; deskewing with
   // the simulator's exact motion gives 13 mm / 0.04 deg and 0.66 %).
   EXPECT_LT(e.drift_percent, 1.5);
+  EXPECT_LT(ape_rmse_m, 0.1);  // measured 37.8 mm
   EXPECT_LT(e.median_rpe_m, 0.04);
   EXPECT_LT(e.median_rpe_deg, 0.8);
   EXPECT_LE(warnings, kScans / 10);
