@@ -20,9 +20,11 @@
 #include "arbor/io/error.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "arbor/loop/drift_gate.hpp"
 #include "arbor/loop/euclidean_loop.hpp"
 #include "arbor/loop/loop_evaluation.hpp"
 #include "arbor/loop/scan_context_database.hpp"
+#include "arbor/registration/lego_icp.hpp"
 #include "arbor/registration/ndt_icp.hpp"
 #include "commands.hpp"
 #include "loops_report.hpp"
@@ -35,11 +37,16 @@ namespace {
 using Cloud = std::vector<Eigen::Vector3f>;
 
 constexpr double kCloudLeafM = 0.3;  ///< voxel leaf of the clouds the verification registers
+/// Keyframes either side of the match in LeGO-LOAM's loop submap (historyKeyframeSearchNum).
+constexpr std::size_t kLegoHistoryKeyframes = 25;
 
 struct LoopsOptions {
   std::string gt, scans, detector = "sc", est, out, radius = "3,5";
-  double keyframe_m = 1.0, threshold = 0.0, max_range_m = 40.0, sensor_height_m = 1.0, min_age_s = 30.0;
-  bool threshold_given = false, no_verify = false;
+  std::string verifier;  ///< "ndt-icp" or "icp"; empty: the detector's own (sc: ndt-icp, euclidean: icp)
+  double keyframe_m = 1.0, threshold = 0.0, max_range_m = 80.0, sensor_height_m = 1.0, min_age_s = 30.0;
+  double uniqueness_ratio = loop::ScanContextSearchConfig{}.uniqueness_ratio;
+  int candidates = loop::ScanContextSearchConfig{}.tree_candidates;
+  bool threshold_given = false, no_verify = false, no_drift_gate = false;
 };
 
 void require_flag(bool ok, const char* flag, const std::string& why) {
@@ -75,6 +82,8 @@ std::vector<double> check_flags(const LoopsOptions& o) {
   require_flag(std::isfinite(o.sensor_height_m), "--sensor-height", "must be finite");
   require_flag(std::isfinite(o.min_age_s) && o.min_age_s >= 0.0, "--min-age",
                fmt::format("must be >= 0 s, got {}", o.min_age_s));
+  require_flag(std::isfinite(o.uniqueness_ratio) && o.uniqueness_ratio > 0.0, "--uniqueness-ratio",
+               fmt::format("must be > 0 (>= 1: off), got {}", o.uniqueness_ratio));
   require_flag(!o.threshold_given || (std::isfinite(o.threshold) && o.threshold >= 0.0), "--threshold",
                fmt::format("must be >= 0, got {}", o.threshold));
   return parse_radii(o.radius);
@@ -125,7 +134,8 @@ std::vector<std::size_t> select_keyframes(const Trajectory& gt, double keyframe_
 
 struct Detection {
   std::vector<std::optional<loop::LoopCandidate>> proposals;  ///< per keyframe
-  double descriptor_ms = 0.0, query_ms = 0.0;                 ///< over all keyframes
+  std::size_t not_unique = 0;                  ///< best matches the uniqueness test dropped (Scan Context)
+  double descriptor_ms = 0.0, query_ms = 0.0;  ///< over all keyframes
 };
 
 // Online, as the pipeline runs it: each keyframe is added, then queried against the earlier ones.
@@ -141,8 +151,14 @@ Detection detect_scan_context(const LoopsInput& in, const std::vector<std::size_
     d.descriptor_ms += 1e3 * descriptor_clock.wall_s();
     const CpuMeter query_clock;
     db.add(std::move(sc), in.seq.stamp_s(keyframes[k]));
-    d.proposals.push_back(db.best_match(k));
+    std::optional<loop::LoopCandidate> best = db.best_match(k);
     d.query_ms += 1e3 * query_clock.wall_s();
+    // A match that does not stand out from another place is not proposed at any threshold.
+    if (best && !best->unique) {
+      ++d.not_unique;
+      best.reset();
+    }
+    d.proposals.push_back(best);
     progress.update(k + 1);
   }
   progress.finish();
@@ -168,24 +184,26 @@ Eigen::Isometry3d relative_pose(const Trajectory& t, std::size_t target, std::si
 }
 
 /// The clouds the verification registers, per keyframe id: its scan reduced to kCloudLeafM and,
-/// with --est, merged with the previous and next keyframes' scans placed by the estimate (a local
-/// submap: one scan of a vine row repeats every vine, a few metres of row much less). The estimate
-/// only, never the ground truth, which would hand the registration its answer.
+/// with --est, merged with the scans of the `span` keyframes before and after it placed by the
+/// estimate (a local submap: one scan of a vine row repeats every vine, a few metres of row much
+/// less). The estimate only, never the ground truth, which would hand the registration its answer.
+/// Queries (sources) and matches (targets) have a span each: NDT-ICP registers submaps of +-1
+/// keyframe onto each other; LeGO-LOAM the query's scan alone onto +-25 keyframes around the match.
 class VerificationClouds {
  public:
   VerificationClouds(const LoopsInput& in, const std::vector<std::size_t>& keyframes,
-                     const std::set<std::size_t>& centres)
+                     const std::set<std::size_t>& queries, std::size_t query_span,
+                     const std::set<std::size_t>& matches, std::size_t match_span)
       : in_(in), keyframes_(keyframes) {
     std::set<std::size_t> needed;
-    for (const std::size_t k : centres) {
-      needed.insert(k);
-      if (in.est && k > 0) needed.insert(k - 1);
-      if (in.est && k + 1 < keyframes.size()) needed.insert(k + 1);
-    }
+    add_needed(queries, query_span, needed);
+    add_needed(matches, match_span, needed);
     const auto scans = for_each_parallel(needed, [&](std::size_t k) { return reduced_scan(k); });
-    clouds_ = for_each_parallel(centres, [&](std::size_t k) { return submap(k, scans); });
+    sources_ = for_each_parallel(queries, [&](std::size_t k) { return submap(k, query_span, scans); });
+    targets_ = for_each_parallel(matches, [&](std::size_t k) { return submap(k, match_span, scans); });
   }
-  const Cloud& at(std::size_t k) const { return clouds_.at(k); }
+  const Cloud& source(std::size_t k) const { return sources_.at(k); }
+  const Cloud& target(std::size_t k) const { return targets_.at(k); }
 
  private:
   template <typename Make>
@@ -197,16 +215,25 @@ class VerificationClouds {
     for (std::size_t i = 0; i < list.size(); ++i) out.emplace(list[i], std::move(made[i]));
     return out;
   }
+  std::size_t first(std::size_t k, std::size_t span) const { return in_.est ? k - std::min(k, span) : k; }
+  std::size_t last(std::size_t k, std::size_t span) const {
+    return in_.est ? std::min(k + span, keyframes_.size() - 1) : k;
+  }
+  void add_needed(const std::set<std::size_t>& centres, std::size_t span,
+                  std::set<std::size_t>& needed) const {
+    for (const std::size_t k : centres)
+      for (std::size_t j = first(k, span); j <= last(k, span); ++j) needed.insert(j);
+  }
   Cloud reduced_scan(std::size_t k) const {
     Cloud finite;
     for (const auto& p : in_.seq.read(keyframes_[k]).points)
       if (p.allFinite()) finite.push_back(p);
     return voxel_centroids(finite, kCloudLeafM);
   }
-  Cloud submap(std::size_t k, const std::map<std::size_t, Cloud>& scans) const {
-    if (!in_.est) return scans.at(k);
+  Cloud submap(std::size_t k, std::size_t span, const std::map<std::size_t, Cloud>& scans) const {
+    if (first(k, span) == last(k, span)) return scans.at(k);
     Cloud merged;
-    for (std::size_t j = k == 0 ? 0 : k - 1; j <= std::min(k + 1, keyframes_.size() - 1); ++j) {
+    for (std::size_t j = first(k, span); j <= last(k, span); ++j) {
       const Eigen::Isometry3f T_k_j = relative_pose(*in_.est, keyframes_[k], keyframes_[j]).cast<float>();
       for (const auto& p : scans.at(j)) merged.push_back(T_k_j * p);
     }
@@ -215,7 +242,7 @@ class VerificationClouds {
 
   const LoopsInput& in_;
   const std::vector<std::size_t>& keyframes_;
-  std::map<std::size_t, Cloud> clouds_;
+  std::map<std::size_t, Cloud> sources_, targets_;
 };
 
 registration::NdtIcpConfig verification_config() {
@@ -225,14 +252,23 @@ registration::NdtIcpConfig verification_config() {
   return config;
 }
 
+/// The paper's NDT-ICP with its ambiguity test, or LeGO-LOAM's single ICP.
+struct Verifier {
+  bool ndt_icp = true;
+  registration::NdtIcpConfig ndt_icp_config = verification_config();
+  registration::LegoIcpConfig lego_config;
+};
+
 LoopVerification verify_one(const Cloud& source, const Cloud& target, const Eigen::Isometry3d& guess,
-                            const Eigen::Isometry3d& T_target_source_gt,
-                            const registration::NdtIcpConfig& config) {
+                            const Eigen::Isometry3d& T_target_source_gt, const Verifier& verifier) {
   const CpuMeter clock;
-  const registration::RegistrationResult r = registration::ndt_icp_align(source, target, guess, config);
+  const registration::RegistrationResult r =
+      verifier.ndt_icp ? registration::ndt_icp_align(source, target, guess, verifier.ndt_icp_config)
+                       : registration::lego_icp_align(source, target, guess, verifier.lego_config);
   LoopVerification v;
   v.ms = 1e3 * clock.wall_s();
-  v.accepted = registration::accepted(r, config);
+  v.accepted = verifier.ndt_icp ? registration::accepted(r, verifier.ndt_icp_config)
+                                : registration::accepted(r, verifier.lego_config);
   v.fitness = r.fitness;
   v.alternative_fitness = r.alternative_fitness;
   const Eigen::Isometry3d error = T_target_source_gt.inverse() * r.T_target_source;
@@ -249,18 +285,37 @@ LoopVerification verify_one(const Cloud& source, const Cloud& target, const Eige
 std::vector<std::optional<LoopVerification>> verify(const LoopsInput& in,
                                                     const std::vector<std::size_t>& keyframes,
                                                     const Detection& d, bool scan_context, double threshold,
+                                                    const Verifier& verifier,
+                                                    const std::optional<loop::DriftGateConfig>& gate,
                                                     double& wall_s) {
+  std::vector<std::optional<LoopVerification>> out(d.proposals.size());
   std::vector<std::size_t> todo;
-  std::set<std::size_t> centres;
+  std::set<std::size_t> queries, matches;
+  const std::vector<double> path_m = in.est ? in.est->cumulative_distance_m() : std::vector<double>{};
   for (std::size_t k = 0; k < d.proposals.size(); ++k) {
     if (!d.proposals[k] || d.proposals[k]->distance > threshold) continue;
+    const loop::LoopCandidate& c = *d.proposals[k];
+    if (gate) {
+      // The descriptor's claim: the query at its match's place, turned by the yaw it found.
+      Eigen::Isometry3d claim = Eigen::Isometry3d::Identity();
+      claim.linear() = Eigen::AngleAxisd(c.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const std::size_t query = keyframes[c.query], match = keyframes[c.match];
+      const Eigen::Isometry3d odometry = relative_pose(*in.est, match, query);
+      LoopVerification v;
+      v.drift_m = loop::drift_disagreement_m(odometry, claim);
+      v.implausible = !loop::plausible_loop(odometry, claim, path_m[query] - path_m[match], *gate);
+      if (v.implausible) {
+        out[k] = v;
+        continue;
+      }
+    }
     todo.push_back(k);
-    centres.insert({d.proposals[k]->query, d.proposals[k]->match});
+    queries.insert(d.proposals[k]->query);
+    matches.insert(d.proposals[k]->match);
   }
   const CpuMeter clock;
-  const VerificationClouds clouds(in, keyframes, centres);
-  const registration::NdtIcpConfig config = verification_config();
-  std::vector<std::optional<LoopVerification>> out(d.proposals.size());
+  const VerificationClouds clouds(in, keyframes, queries, verifier.ndt_icp ? 1 : 0, matches,
+                                  verifier.ndt_icp ? 1 : kLegoHistoryKeyframes);
   Progress progress("verification", todo.size());
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const loop::LoopCandidate& c = *d.proposals[todo[i]];
@@ -269,8 +324,10 @@ std::vector<std::optional<LoopVerification>> verify(const LoopsInput& in,
     if (scan_context)
       guess.linear() = Eigen::AngleAxisd(c.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     if (!scan_context && in.est) guess = relative_pose(*in.est, match, query);
-    out[todo[i]] =
-        verify_one(clouds.at(c.query), clouds.at(c.match), guess, relative_pose(in.gt, match, query), config);
+    const std::optional<double> drift_m = out[todo[i]] ? out[todo[i]]->drift_m : std::nullopt;
+    out[todo[i]] = verify_one(clouds.source(c.query), clouds.target(c.match), guess,
+                              relative_pose(in.gt, match, query), verifier);
+    out[todo[i]]->drift_m = drift_m;
     progress.update(i + 1);
   }
   progress.finish();
@@ -290,6 +347,9 @@ Detection run_detector(const LoopsOptions& o, const LoopsInput& in, const std::v
     // keyframes would hide revisits the scoring expects to be found.
     config.exclude_recent = 0;
     config.exclude_recent_s = o.min_age_s;
+    config.uniqueness_ratio = o.uniqueness_ratio;
+    config.tree_candidates = o.candidates;
+    r.uniqueness_ratio = o.uniqueness_ratio;
     r.threshold = o.threshold_given ? o.threshold : config.threshold;
     r.distance_unit = "Scan Context distance";
     return detect_scan_context(in, keyframes, config);
@@ -311,8 +371,8 @@ void add_timings(const Detection& d, std::size_t keyframes, LoopsReport& r) {
   double verification_ms = 0.0;
   for (const LoopRow& row : r.rows)
     if (row.verification) verification_ms += row.verification->ms;
-  if (r.under_threshold > 0 && r.verify)
-    r.verification_ms_per_call = verification_ms / static_cast<double>(r.under_threshold);
+  if (r.registration_calls() > 0 && r.verify)
+    r.verification_ms_per_call = verification_ms / static_cast<double>(r.registration_calls());
 }
 
 int run_loops(const LoopsOptions& o) {
@@ -325,8 +385,16 @@ int run_loops(const LoopsOptions& o) {
   r.scans = in.seq.size();
   r.keyframes = keyframes.size();
   const Detection d = run_detector(o, in, keyframes, r);
+  r.not_unique = d.not_unique;
   std::vector<std::optional<LoopVerification>> verified(keyframes.size());
-  if (r.verify) verified = verify(in, keyframes, d, o.detector == "sc", r.threshold, r.verification_wall_s);
+  Verifier verifier;
+  verifier.ndt_icp = o.verifier.empty() ? o.detector == "sc" : o.verifier == "ndt-icp";
+  r.verifier = verifier.ndt_icp ? "ndt-icp" : "icp";
+  // The drift gate needs the odometry; the Euclidean search is a gate of its own.
+  if (o.detector == "sc" && in.est && !o.no_drift_gate) r.drift_gate = loop::DriftGateConfig{};
+  if (r.verify)
+    verified = verify(in, keyframes, d, o.detector == "sc", r.threshold, verifier, r.drift_gate,
+                      r.verification_wall_s);
   std::vector<Eigen::Vector3d> positions;
   std::vector<double> stamps_s;
   for (const std::size_t i : keyframes) {
@@ -365,10 +433,24 @@ Runner register_loops(CLI::App& app) {
   sub->add_option("--radius", o->radius, "Revisit radii for the ground truth, m, comma-separated")
       ->capture_default_str();
   CLI::Option* threshold = sub->add_option(
-      "--threshold", o->threshold, "Operating threshold on the distance (default: sc 0.2, euclidean 7 m)");
+      "--threshold", o->threshold, "Operating threshold on the distance (default: sc 0.3, euclidean 7 m)");
+  sub->add_option("--verify", o->verifier,
+                  "ndt-icp (the paper's, with its ambiguity test) or icp (LeGO-LOAM's: one ICP from the "
+                  "estimate, fitness <= 0.3); default: ndt-icp for sc, icp for euclidean")
+      ->check(CLI::IsMember({"ndt-icp", "icp"}));
+  sub->add_flag("--no-drift-gate", o->no_drift_gate,
+                "Scan Context with --est: register every proposal, also those the odometry contradicts by "
+                "more than 5 m + 10 % of the path between them");
   sub->add_flag("--no-verify", o->no_verify, "Skip the NDT-ICP verification");
   sub->add_option("--max-range", o->max_range_m, "Scan Context radius, m")->capture_default_str();
   sub->add_option("--sensor-height", o->sensor_height_m, "Sensor height above the ground, m (Scan Context)")
+      ->capture_default_str();
+  sub->add_option("--uniqueness-ratio", o->uniqueness_ratio,
+                  "Scan Context: the best match at most this fraction of the best other place's distance "
+                  "(>= 1: off)")
+      ->capture_default_str();
+  sub->add_option("--candidates", o->candidates, "Scan Context: ring-key candidates per query (stage 1's K)")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   sub->add_option("--min-age", o->min_age_s, "A loop's match is at least this much older, s")
       ->capture_default_str();

@@ -40,17 +40,22 @@ void write_text_file(const fs::path& file, const std::string& text) {
 std::string loops_csv(const LoopsReport& r) {
   std::string s = "query,match,query_stamp_s,match_stamp_s,distance,shift,yaw_deg,gt_distance_m";
   for (const RadiusScore& rs : r.radii) s += ",true_R" + radius_label(rs.radius_m);
-  s += ",verified,fitness,alternative_fitness,error_m,error_deg,transform_ok\n";
+  s += ",drift_m,verified,fitness,alternative_fitness,error_m,error_deg,transform_ok\n";
   for (const LoopRow& row : r.rows) {
     const loop::LoopCandidate& c = row.candidate;
     s += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{:.3f},{:.4f}", c.query, c.match, row.query_stamp_s,
                      row.match_stamp_s, c.distance, c.shift, c.yaw_rad * 180.0 / M_PI, row.gt_distance_m);
     for (const bool t : row.true_loop) s += t ? ",1" : ",0";
-    if (const auto& v = row.verification) {
+    const auto& v = row.verification;
+    if (v && v->drift_m)
+      s += fmt::format(",{:.3f}", *v->drift_m);
+    else
+      s += ",";  // no estimate, or not verified
+    if (v && !v->implausible) {
       s += fmt::format(",{},{:.6g},{:.6g},{:.4f},{:.3f},{}\n", v->accepted ? 1 : 0, v->fitness,
                        v->alternative_fitness, v->error_m, v->error_deg, v->transform_ok ? 1 : 0);
     } else {
-      s += ",,,,,,\n";  // not verified: above the threshold, or --no-verify
+      s += ",,,,,,\n";  // not registered: above the threshold, stopped by the drift gate, or --no-verify
     }
   }
   return s;
@@ -172,6 +177,7 @@ nlohmann::json summary_json(const LoopsReport& r) {
           {"distance_unit", r.distance_unit},
           {"oracle", r.oracle},
           {"verification", r.verify},
+          {"verifier", r.verifier},
           {"threshold", r.threshold},
           {"keyframe_m", r.keyframe_m},
           {"min_age_s", r.min_age_s},
@@ -179,6 +185,12 @@ nlohmann::json summary_json(const LoopsReport& r) {
           {"keyframes", r.keyframes},
           {"proposals", r.rows.size()},
           {"under_threshold", r.under_threshold},
+          {"not_unique", r.not_unique},
+          {"uniqueness_ratio", r.uniqueness_ratio},
+          {"drift_gate", r.drift_gate ? nlohmann::json{{"fraction", r.drift_gate->fraction},
+                                                       {"min_m", r.drift_gate->min_m},
+                                                       {"stopped", r.implausible}}
+                                      : nlohmann::json(nullptr)},
           {"accepted", r.accepted},
           {"wrong_transforms", r.wrong_transforms},
           {"max_loop_error", {{"m", kMaxLoopErrorM}, {"deg", kMaxLoopErrorDeg}}},
@@ -187,7 +199,7 @@ nlohmann::json summary_json(const LoopsReport& r) {
            {{"descriptor_ms_per_keyframe", r.descriptor_ms_per_keyframe},
             {"query_ms_per_keyframe", r.query_ms_per_keyframe},
             {"verification_ms_per_call", r.verification_ms_per_call},
-            {"verification_calls", r.verify ? r.under_threshold : 0},
+            {"verification_calls", r.verify ? r.registration_calls() : 0},
             {"verification_wall_s", r.verification_wall_s}}}};
 }
 
@@ -205,7 +217,7 @@ void score_loops_report(const std::vector<Eigen::Vector3d>& positions, const std
   std::vector<loop::Proposal> scored;
   for (std::size_t k = 0; k < proposals.size(); ++k) {
     const auto& v = verifications.at(k);
-    scored.push_back({proposals[k], v && v->accepted && v->transform_ok});
+    scored.push_back({proposals[k], v && v->accepted, v && v->transform_ok});
     if (!proposals[k]) continue;
     LoopRow row{*proposals[k],
                 stamps_s.at(proposals[k]->query),
@@ -218,18 +230,13 @@ void score_loops_report(const std::vector<Eigen::Vector3d>& positions, const std
                               row.match_stamp_s <= row.query_stamp_s - r.min_age_s);
     r.under_threshold += row.candidate.distance <= r.threshold;
     r.accepted += v && v->accepted;
+    r.implausible += v && v->implausible;
     r.wrong_transforms += v && v->accepted && !v->transform_ok;
     r.rows.push_back(row);
   }
   for (const double radius : radii_m) {
-    RadiusScore rs{radius,
-                   loop::score_loops(positions, stamps_s, scored, {radius, r.min_age_s}, r.threshold)};
-    loop::PrPoint& p = rs.score.verified;
-    p.false_positives += r.wrong_transforms;
-    const std::size_t proposed = p.true_positives + p.false_positives;
-    p.precision = proposed == 0 ? 1.0 : static_cast<double>(p.true_positives) / static_cast<double>(proposed);
-    p.f1 = p.precision + p.recall > 0.0 ? 2.0 * p.precision * p.recall / (p.precision + p.recall) : 0.0;
-    r.radii.push_back(rs);
+    r.radii.push_back(
+        {radius, loop::score_loops(positions, stamps_s, scored, {radius, r.min_age_s}, r.threshold)});
   }
 }
 
@@ -239,10 +246,17 @@ void print_loops_report(const LoopsReport& r, std::ostream& out) {
       "({})\n",
       r.keyframes, r.scans, r.keyframe_m, r.detector,
       r.oracle ? " (on ground-truth positions: an oracle)" : "", r.threshold, r.distance_unit);
-  s += fmt::format("proposals {}, at or below the threshold {}", r.rows.size(), r.under_threshold);
+  s += fmt::format("proposals {}", r.rows.size());
+  if (r.detector == "sc" && r.uniqueness_ratio < 1.0)
+    s +=
+        fmt::format(" ({} more not unique: best > {:g} x another place's)", r.not_unique, r.uniqueness_ratio);
+  s += fmt::format(", at or below the threshold {}", r.under_threshold);
   if (r.verify)
-    s += fmt::format(", accepted by NDT-ICP {}, of which {} off by > {:g} m or {:g} deg (counted false)",
-                     r.accepted, r.wrong_transforms, kMaxLoopErrorM, kMaxLoopErrorDeg);
+    if (r.drift_gate) s += fmt::format(", stopped by the drift gate {}", r.implausible);
+  if (r.verify)
+    s += fmt::format(", accepted by {} {}, of which {} off by > {:g} m or {:g} deg (counted false)",
+                     r.verifier == "icp" ? "ICP" : "NDT-ICP", r.accepted, r.wrong_transforms, kMaxLoopErrorM,
+                     kMaxLoopErrorDeg);
   const std::string columns =
       fmt::format("{:>5} {:>5} {:>6} {:>6} {:>7}", "TP", "FP", "prec", "recall", "events");
   s += fmt::format("\n{:39} | {:<33} | {}\n", "", fmt::format("at threshold {:g}", r.threshold),
@@ -261,7 +275,7 @@ void print_loops_report(const LoopsReport& r, std::ostream& out) {
                    r.descriptor_ms_per_keyframe, r.query_ms_per_keyframe);
   if (r.verify)
     s += fmt::format(", verification {:.0f} ms/call ({} calls, {:.1f} s wall)", r.verification_ms_per_call,
-                     r.under_threshold, r.verification_wall_s);
+                     r.registration_calls(), r.verification_wall_s);
   out << s << "\n";
 }
 

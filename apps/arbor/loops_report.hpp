@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "arbor/loop/drift_gate.hpp"
 #include "arbor/loop/loop_evaluation.hpp"
 
 namespace arbor::cli {
@@ -21,8 +22,11 @@ namespace arbor::cli {
 constexpr double kMaxLoopErrorM = 0.5;
 constexpr double kMaxLoopErrorDeg = 2.0;
 
-/// NDT-ICP on one proposal.
+/// The drift gate and the registration on one proposal.
 struct LoopVerification {
+  /// Odometry against the descriptor's claim (loop::drift_disagreement_m), with --est.
+  std::optional<double> drift_m;
+  bool implausible = false;   ///< stopped by the drift gate: not registered, not accepted
   bool accepted = false;      ///< registration::accepted()
   bool transform_ok = false;  ///< within kMaxLoopErrorM / kMaxLoopErrorDeg of the ground truth
   double fitness = std::numeric_limits<double>::infinity();
@@ -43,7 +47,7 @@ struct LoopRow {
 
 struct RadiusScore {
   double radius_m = 0.0;
-  /// score_loops(); its `verified` point counts the wrong transforms as false positives.
+  /// score_loops(); its `verified` point counts an accepted loop true when its transform is right.
   loop::LoopScore score;
 };
 
@@ -52,15 +56,21 @@ struct LoopsReport {
   std::string distance_unit;  ///< of LoopCandidate::distance and of the thresholds
   bool oracle = false;        ///< the Euclidean detector searched the ground-truth positions
   bool verify = true;
+  std::string verifier = "ndt-icp";  ///< "ndt-icp" or "icp" (LeGO-LOAM's)
   double threshold = 0.0;
+  double uniqueness_ratio = 1.0;  ///< Scan Context's uniqueness test (>= 1: off)
+  std::size_t not_unique = 0;     ///< best matches it dropped: no proposal for those keyframes
   double keyframe_m = 0.0;
   double min_age_s = 0.0;
   std::size_t scans = 0, keyframes = 0;
   std::vector<LoopRow> rows;  ///< the keyframes with a proposal, in keyframe order
   std::vector<RadiusScore> radii;
-  std::size_t under_threshold = 0;   ///< proposals with distance <= threshold
-  std::size_t accepted = 0;          ///< of those, accepted by the registration
-  std::size_t wrong_transforms = 0;  ///< of those, with the transform off (counted false)
+  std::size_t under_threshold = 0;                  ///< proposals with distance <= threshold
+  std::optional<loop::DriftGateConfig> drift_gate;  ///< when it ran (Scan Context with --est)
+  std::size_t implausible = 0;                      ///< of those, stopped by the drift gate
+  std::size_t accepted = 0;                         ///< of those, accepted by the registration
+  std::size_t wrong_transforms = 0;                 ///< of those, with the transform off (counted false)
+  std::size_t registration_calls() const { return under_threshold - implausible; }
   double descriptor_ms_per_keyframe = 0.0;
   double query_ms_per_keyframe = 0.0;
   double verification_ms_per_call = 0.0;  ///< mean wall time of one call
@@ -69,8 +79,8 @@ struct LoopsReport {
 
 /// Fills report.rows, report.radii and the counts from the detector's proposal per keyframe and
 /// its verification (nullopt: not verified), scored against the keyframes' ground-truth positions
-/// with report.threshold and report.min_age_s. Verified loops whose transform is off count as
-/// false positives after verification, whatever their match.
+/// with report.threshold and report.min_age_s. After verification an accepted loop is true when its
+/// transform is within kMaxLoopErrorM / kMaxLoopErrorDeg of the ground truth, whatever its match.
 void score_loops_report(const std::vector<Eigen::Vector3d>& positions, const std::vector<double>& stamps_s,
                         const std::vector<std::optional<loop::LoopCandidate>>& proposals,
                         const std::vector<std::optional<LoopVerification>>& verifications,

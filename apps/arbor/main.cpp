@@ -24,8 +24,12 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::Success& e) {  // --help, --version
     return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, and the exit code of every other bad input.
+    std::cerr << "arbor: error: " << e.what() << " (see --help)\n";
+    return 2;
   }
   try {
     for (const CLI::App* sub : app.get_subcommands()) return runners.at(sub)();

@@ -79,16 +79,24 @@ void expect_consistent(const fs::path& out, const nlohmann::json& s) {
   ASSERT_EQ(rows.size(), s["proposals"].get<std::size_t>() + 1);
   for (const auto& row : rows) ASSERT_EQ(row.size(), rows[0].size());
   const double threshold = s["threshold"];
-  std::size_t under = 0, verified = 0, accepted = 0, wrong = 0;
+  std::size_t under = 0, verified = 0, accepted = 0, wrong = 0, gated = 0;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    under += std::stod(rows[i][column(rows, "distance")]) <= threshold;
+    const bool is_under = std::stod(rows[i][column(rows, "distance")]) <= threshold;
+    under += is_under;
     const std::string& v = rows[i][column(rows, "verified")];
     verified += !v.empty();
+    // The drift gate's verdict: measured and not registered.
+    gated += is_under && v.empty() && !rows[i][column(rows, "drift_m")].empty();
     accepted += v == "1";
     wrong += v == "1" && rows[i][column(rows, "transform_ok")] == "0";
   }
   EXPECT_EQ(under, s["under_threshold"].get<std::size_t>());
-  EXPECT_EQ(verified, s["verification"].get<bool>() ? under : 0u);
+  const std::size_t stopped = s["drift_gate"].is_null() ? 0 : s["drift_gate"]["stopped"].get<std::size_t>();
+  EXPECT_EQ(gated, s["verification"].get<bool>() ? stopped : 0u);
+  EXPECT_EQ(verified, s["verification"].get<bool>() ? under - stopped : 0u);
+  if (s["verification"].get<bool>()) {
+    EXPECT_EQ(s["timings"]["verification_calls"].get<std::size_t>(), under - stopped);
+  }
   EXPECT_EQ(accepted, s["accepted"].get<std::size_t>());
   EXPECT_EQ(wrong, s["wrong_transforms"].get<std::size_t>());
   EXPECT_EQ(s["radii"].size(), 2u);
@@ -136,30 +144,35 @@ TEST(CliLoops, ScanContextAndEuclideanOnTheShortVineyardRoute) {
   const auto sc = test::run_command(loops(seq, est + " --out " + (root / "sc").string()));
   ASSERT_EQ(sc.exit_code, 0) << sc.err;
   std::printf("%s", sc.out.c_str());
-  EXPECT_NE(sc.out.find("at threshold 0.2"), std::string::npos) << sc.out;
+  EXPECT_NE(sc.out.find("at threshold 0.3"), std::string::npos) << sc.out;
   const nlohmann::json s = read_json(root / "sc" / "summary.json");
   expect_consistent(root / "sc", s);
   EXPECT_EQ(s["detector"], "sc");
   EXPECT_FALSE(s["oracle"].get<bool>());
-  // Measured (seed 1, 46 keyframes): 3 proposals under 0.2, all true revisits within 3 m of one of
-  // the two revisit events, all 3 accepted by NDT-ICP with transforms within 0.13 m and 0.3 deg.
+  EXPECT_EQ(s["verifier"], "ndt-icp");
+  EXPECT_FALSE(s["drift_gate"].is_null());  // Scan Context with an estimate
+  // Measured (seed 1, 46 keyframes): 13 proposals under 0.3, 10 true revisits within 3 m, 4
+  // accepted by NDT-ICP, all with transforms within 0.5 m and 2 deg.
   const auto& r3 = s["radii"][0];
   EXPECT_GE(r3["before_verification"]["tp"].get<int>(), 2);
   EXPECT_GE(r3["before_verification"]["events_detected"].get<int>(), 1);
   EXPECT_GE(r3["after_verification"]["tp"].get<int>(), 1);
+  EXPECT_EQ(r3["after_verification"]["fp"].get<int>(), 0);
   EXPECT_GT(s["timings"]["descriptor_ms_per_keyframe"].get<double>(), 0.0);
   EXPECT_GT(s["timings"]["verification_ms_per_call"].get<double>(), 0.0);
 
   // The baseline on the drifting estimate (2 % and 0.5 deg/m: up to 6.7 m off here) and on the
   // ground truth, where it is an oracle and says so.
-  const auto eu = test::run_command(
-      loops(seq, est + " --detector euclidean --no-verify --out " + (root / "eu").string()));
+  const auto eu =
+      test::run_command(loops(seq, est + " --detector euclidean --out " + (root / "eu").string()));
   ASSERT_EQ(eu.exit_code, 0) << eu.err;
   std::printf("%s", eu.out.c_str());
   const nlohmann::json e = read_json(root / "eu" / "summary.json");
   expect_consistent(root / "eu", e);
   EXPECT_EQ(e["threshold"].get<double>(), 7.0);
   EXPECT_EQ(e["distance_unit"], "m");
+  EXPECT_EQ(e["verifier"], "icp");         // LeGO-LOAM's
+  EXPECT_TRUE(e["drift_gate"].is_null());  // its radius is its gate
   // Measured: 20 proposals, 15 true within 3 m; the route is too short for drift to hide it.
   EXPECT_GE(e["radii"][0]["before_verification"]["tp"].get<int>(), 10);
   EXPECT_EQ(eu.err.find("oracle"), std::string::npos) << eu.err;
@@ -202,6 +215,9 @@ TEST(CliLoops, BadInputIsOneLineNamingTheFileOrFlagAndWritesNothing) {
       {gt + scans + " --radius 3,3", "--radius"},
       {gt + scans + " --radius 3,-5", "--radius"},
       {gt + scans + " --threshold nan", "--threshold"},
+      {gt + scans + " --uniqueness-ratio 0", "--uniqueness-ratio"},
+      {gt + scans + " --candidates 0", "--candidates"},
+      {gt + scans + " --verify gicp", "--verify"},
   };
   for (const auto& c : cases) {
     const auto r = test::run_command(c.command);

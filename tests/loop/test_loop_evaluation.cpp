@@ -26,20 +26,27 @@ TEST(LoopEvaluation, CountsRevisitsEventsAndThePrCurve) {
     const bool wrong = i >= 100 && i < 105;
     props[i].candidate =
         al::LoopCandidate{i, wrong ? right + 20 : right, wrong ? 0.15 : (i == 110 ? 0.3 : 0.1), 0, 0.0};
-    props[i].verified = !wrong;
+    props[i].accepted = !wrong || i == 100;  // 100: a wrong place accepted with a wrong transform
+    props[i].transform_ok = !wrong;
   }
+  // 65 (x = 54, no revisit: the keyframes near it are too recent) proposes keyframe 10, 44 m away,
+  // and registration finds the right transform: a false proposal, but a true constraint.
+  ASSERT_FALSE(revisit[65]);
+  props[65].candidate = al::LoopCandidate{65, 10, 0.12, 0, 0.0};
+  props[65].accepted = props[65].transform_ok = true;
   const al::LoopScore s = al::score_loops(pos, t, props, truth, 0.2);
   EXPECT_EQ(s.revisit_events, 1u);
   EXPECT_EQ(s.at_threshold.true_positives, 34u);
-  EXPECT_EQ(s.at_threshold.false_positives, 5u);
-  EXPECT_EQ(s.verified.true_positives, 34u);
-  EXPECT_EQ(s.verified.false_positives, 0u);
-  EXPECT_DOUBLE_EQ(s.verified.precision, 1.0);
+  EXPECT_EQ(s.at_threshold.false_positives, 6u);
+  EXPECT_EQ(s.verified.true_positives, 35u);  // 34 and 65's
+  EXPECT_EQ(s.verified.false_positives, 1u);  // 100
+  EXPECT_DOUBLE_EQ(s.verified.precision, 35.0 / 36.0);
+  EXPECT_NEAR(s.verified.recall, 34.0 / static_cast<double>(s.revisits), 1e-12);  // 65 is no revisit
   EXPECT_EQ(s.events_detected, 1u);
   EXPECT_EQ(s.events_detected_verified, 1u);
-  ASSERT_EQ(s.curve.size(), 3u);  // distances 0.1, 0.15, 0.3
+  ASSERT_EQ(s.curve.size(), 4u);  // distances 0.1, 0.12, 0.15, 0.3
   EXPECT_DOUBLE_EQ(s.curve[0].precision, 1.0);
-  EXPECT_EQ(s.curve[2].true_positives, 35u);
+  EXPECT_EQ(s.curve[3].true_positives, 35u);
   EXPECT_NEAR(s.curve[0].recall, 34.0 / static_cast<double>(s.revisits), 1e-12);
   EXPECT_GE(s.best_f1.f1, s.curve[1].f1);
   props.pop_back();

@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -120,4 +121,53 @@ TEST(ScanContext, SearchFindsTheRevisitAndExcludesRecentKeyframes) {
   EXPECT_NEAR(std::abs(m->yaw_rad), kPi, 0.06);
   // Stamps are checked.
   EXPECT_THROW(db.add(scene(1), 1.0), std::invalid_argument);
+}
+
+namespace {
+
+al::ScanContext random_context(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0.0f, 3.0f);
+  al::ScanContext sc;
+  sc.descriptor = Eigen::MatrixXf::NullaryExpr(20, 60, [&] { return u(rng); });
+  sc.ring_key = sc.descriptor.rowwise().mean();
+  sc.sector_key = sc.descriptor.colwise().mean().transpose();
+  return sc;
+}
+
+// Keyframes 0..29 of unrelated places, with place 0 seen again as keyframe `again` when given;
+// then a query at place 0.
+std::optional<al::LoopCandidate> query_place_zero(int again, double uniqueness_ratio) {
+  al::ScanContextSearchConfig c;
+  c.exclude_recent = 0;
+  c.exclude_recent_s = 0.5;
+  c.uniqueness_ratio = uniqueness_ratio;
+  c.tree_candidates = 40;
+  al::ScanContextDatabase db(c);
+  std::mt19937 rng(5);
+  const al::ScanContext place = random_context(rng);
+  for (int i = 0; i < 30; ++i) db.add(i == 0 || i == again ? place : random_context(rng), i);
+  return db.best_match(db.add(place, 30.0));
+}
+
+}  // namespace
+
+TEST(ScanContext, AMatchThatAnotherPlaceMatchesAsWellIsNotUnique) {
+  const auto alone = query_place_zero(-1, 0.85);
+  ASSERT_TRUE(alone.has_value());
+  EXPECT_EQ(alone->match, 0u);
+  EXPECT_LT(alone->distance, 1e-6);
+  EXPECT_GT(alone->runner_up_distance, 0.1);  // unrelated places
+  EXPECT_TRUE(alone->unique);
+
+  // The same view at keyframe 20, 20 keyframes from 0 (>= uniqueness_gap): another place that
+  // matches as well, as every row of a vineyard does.
+  const auto twice = query_place_zero(20, 0.85);
+  ASSERT_TRUE(twice.has_value());
+  EXPECT_LT(twice->distance, 1e-6);
+  EXPECT_LT(twice->runner_up_distance, 1e-6);
+  EXPECT_FALSE(twice->unique);
+  EXPECT_TRUE(query_place_zero(20, 1.0)->unique);  // the test turned off
+
+  // Within uniqueness_gap of the best it is the same stretch of the route, not another place.
+  EXPECT_TRUE(query_place_zero(5, 0.85)->unique);
 }

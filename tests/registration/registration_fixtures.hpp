@@ -99,16 +99,18 @@ inline Pair vineyard_pair(const Eigen::Isometry3d& T_world_target, const Eigen::
   return p;
 }
 
-/// As vineyard_pair, each cloud a local submap: the scans from the pose and from `span_m` before
-/// and after it along its x axis, merged in the pose's frame (the loop pipeline registers keyframe
+/// As vineyard_pair, each cloud a local submap: the scans from the pose and from each offset before
+/// or after it along its x axis, merged in the pose's frame (the loop pipeline registers keyframe
 /// submaps, as LeGO-LOAM does: one scan of a vine row repeats every vine).
 inline Pair vineyard_submap_pair(const Eigen::Isometry3d& T_world_target,
-                                 const Eigen::Isometry3d& T_world_source, double span_m, double leaf_m) {
+                                 const Eigen::Isometry3d& T_world_source,
+                                 const std::vector<double>& target_dx_m,
+                                 const std::vector<double>& source_dx_m, double leaf_m) {
   const sim::ScanSimulator simulator(vineyard().world, sim::lidar_preset("os1-64"), {});
   std::uint64_t seed = 10;
-  auto submap = [&](const Eigen::Isometry3d& centre) {
+  auto submap = [&](const Eigen::Isometry3d& centre, const std::vector<double>& offsets) {
     std::vector<Eigen::Vector3f> merged;
-    for (double dx : {-span_m, 0.0, span_m}) {
+    for (const double dx : offsets) {
       const Eigen::Isometry3d T = centre * Eigen::Translation3d(dx, 0.0, 0.0);
       const Eigen::Isometry3f T_centre_scan = (centre.inverse() * T).cast<float>();
       for (const auto& p : simulator.simulate_at(T, 0.0, seed++).points) merged.push_back(T_centre_scan * p);
@@ -116,10 +118,17 @@ inline Pair vineyard_submap_pair(const Eigen::Isometry3d& T_world_target,
     return downsampled(merged, leaf_m);
   };
   Pair p;
-  p.target = submap(T_world_target);
-  p.source = submap(T_world_source);
+  p.target = submap(T_world_target, target_dx_m);
+  p.source = submap(T_world_source, source_dx_m);
   p.T_target_source = T_world_target.inverse() * T_world_source;
   return p;
+}
+
+/// Both clouds the scans from the pose and span_m before and after it.
+inline Pair vineyard_submap_pair(const Eigen::Isometry3d& T_world_target,
+                                 const Eigen::Isometry3d& T_world_source, double span_m, double leaf_m) {
+  return vineyard_submap_pair(T_world_target, T_world_source, {-span_m, 0.0, span_m}, {-span_m, 0.0, span_m},
+                              leaf_m);
 }
 
 /// Rotation angle (deg) and translation (m) of the error between two transforms.

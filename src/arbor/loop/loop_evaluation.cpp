@@ -75,6 +75,7 @@ LoopScore score_loops(const std::vector<Eigen::Vector3d>& positions, const std::
   }
   // The operating threshold, before and after verification, and the events it detects.
   s.at_threshold.threshold = s.verified.threshold = threshold;
+  std::size_t revisits_verified = 0;  // revisiting keyframes with a true accepted loop
   bool in_event = false, event_hit = false, event_hit_verified = false;
   auto close_event = [&] {
     if (in_event) {
@@ -90,15 +91,23 @@ LoopScore score_loops(const std::vector<Eigen::Vector3d>& positions, const std::
     if (!c || c->distance > threshold) continue;
     const bool ok = is_true_loop(positions, stamps_s, *c, truth);
     (ok ? s.at_threshold.true_positives : s.at_threshold.false_positives) += 1;
-    if (proposals[i].verified) (ok ? s.verified.true_positives : s.verified.false_positives) += 1;
-    if (ok && revisit[i]) {
-      event_hit = true;
-      event_hit_verified = event_hit_verified || proposals[i].verified;
+    event_hit = event_hit || (ok && revisit[i]);
+    if (!proposals[i].accepted) continue;
+    const bool constraint_ok = proposals[i].transform_ok;
+    (constraint_ok ? s.verified.true_positives : s.verified.false_positives) += 1;
+    if (constraint_ok && revisit[i]) {
+      ++revisits_verified;
+      event_hit_verified = true;
     }
   }
   close_event();
   finish(s.at_threshold, s.revisits);
   finish(s.verified, s.revisits);
+  s.verified.recall =
+      s.revisits == 0 ? 0.0 : static_cast<double>(revisits_verified) / static_cast<double>(s.revisits);
+  const PrPoint& v = s.verified;
+  s.verified.f1 =
+      v.precision + v.recall > 0.0 ? 2.0 * v.precision * v.recall / (v.precision + v.recall) : 0.0;
   return s;
 }
 

@@ -3,6 +3,9 @@
 // at least min_age_s older lies within radius_m of it; the detector proposes its best match with a
 // distance (descriptor distance, or metres for the Euclidean baseline), and at threshold t the
 // proposals with distance <= t are its loops. A loop is true when its match lies within radius_m.
+// After verification what matters is the constraint: an accepted loop is true when its transform
+// agrees with the ground truth (the caller decides, whatever the distance of the match), false
+// otherwise; its recall counts the revisiting keyframes with a true accepted loop.
 #include <Eigen/Core>
 
 #include <cstddef>
@@ -18,11 +21,12 @@ struct LoopTruthConfig {
   double min_age_s = 30.0;  ///< and at least this much older (the detector's own exclusion)
 };
 
-/// One proposal per keyframe (nullopt: the detector had no candidate), and optionally whether
-/// registration accepted it.
+/// One proposal per keyframe (nullopt: the detector had no candidate), and optionally what
+/// verification made of it.
 struct Proposal {
   std::optional<LoopCandidate> candidate;
-  bool verified = false;  ///< registration accepted it (ignored when not evaluating verification)
+  bool accepted = false;      ///< registration accepted it
+  bool transform_ok = false;  ///< and its transform agrees with the ground truth
 };
 
 struct PrPoint {
@@ -41,7 +45,7 @@ struct LoopScore {
   std::vector<PrPoint> curve;       ///< over every distinct proposal distance, ascending
   PrPoint best_f1;                  ///< the curve's point of maximum F1
   PrPoint at_threshold;             ///< at the operating threshold, before verification
-  PrPoint verified;                 ///< at the operating threshold, verified proposals only
+  PrPoint verified;                 ///< at the operating threshold, accepted proposals only
   std::size_t events_detected = 0;  ///< events with a true loop at the threshold, before verification
   std::size_t events_detected_verified = 0;
 };

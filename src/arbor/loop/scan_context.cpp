@@ -62,7 +62,8 @@ double column_distance(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b, int s
     const double na = ca.norm(), nb = cb.norm();
     if (na == 0.0 && nb == 0.0) continue;
     ++counted;
-    sum += (na == 0.0 || nb == 0.0) ? 1.0 : 1.0 - static_cast<double>(ca.dot(cb)) / (na * nb);
+    // Clamped: rounding can put the cosine of identical columns a hair above 1.
+    sum += (na == 0.0 || nb == 0.0) ? 1.0 : std::max(0.0, 1.0 - static_cast<double>(ca.dot(cb)) / (na * nb));
   }
   return counted == 0 ? 1.0 : sum / counted;
 }

@@ -13,10 +13,14 @@ namespace arbor::loop {
 struct ScanContextConfig {
   int rings = 20;    ///< radial bins (the paper: 20)
   int sectors = 60;  ///< angular bins (the paper: 60, 6 deg each)
-  /// Radius of the descriptor, m. Scan Context's 80 m is for roads; in a vineyard the rows 3 m
-  /// apart hide everything beyond a few tens of metres, and bins that are never filled only dilute
-  /// the distance. 40 m keeps the headland, the border objects and the neighbouring rows.
-  double max_range_m = 40.0;
+  /// Radius of the descriptor, m: Scan Context's 80 m, kept for the vineyard as well. Inside a row
+  /// the vines hide everything beyond a few metres at any radius; the places a vineyard robot can
+  /// recognise are on the headlands, and there it is the far view (the plot's border, the trees
+  /// and buildings around it, the far row ends) that tells them apart. On the simulated vineyard's
+  /// serpentine route the true match of a headland revisit was the best of all past keyframes for
+  /// 5 of 42 revisits at 20 m, 13 at 40 m, 27 at 60 m, 31 at 80 m and 28-29 at 100-120 m
+  /// (README, "Loop detection").
+  double max_range_m = 80.0;
   /// Added to every point's height so that occupied bins are positive and empty ones 0: the
   /// sensor's height above the ground (the robot's LiDAR: 1 m; Scan Context's KITTI default: 2 m).
   double sensor_height_m = 1.0;

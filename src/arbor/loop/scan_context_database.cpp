@@ -29,6 +29,8 @@ void ScanContextSearchConfig::validate() const {
   require(std::isfinite(search_ratio) && search_ratio >= 0.0, "search_ratio", "must be >= 0");
   require(rebuild_every >= 1, "rebuild_every", "must be >= 1");
   require(std::isfinite(threshold) && threshold >= 0.0, "threshold", "must be >= 0");
+  require(std::isfinite(uniqueness_ratio) && uniqueness_ratio > 0.0, "uniqueness_ratio", "must be > 0");
+  require(uniqueness_gap >= 1, "uniqueness_gap", "must be >= 1");
 }
 
 // The ring keys of ids [0, size) in a KD-tree of run-time dimension (nanoflann's adaptor names).
@@ -138,11 +140,23 @@ std::vector<std::size_t> ScanContextDatabase::ring_key_candidates(std::size_t id
 }
 
 std::optional<LoopCandidate> ScanContextDatabase::best_match(std::size_t id) const {
-  std::optional<LoopCandidate> best;
+  std::vector<LoopCandidate> scored;
   for (const std::size_t c : ring_key_candidates(id)) {
     const ScanContextMatch m = match_scan_contexts(entries_[id].sc, entries_[c].sc, config_.search_ratio);
-    if (!best || m.distance < best->distance) best = LoopCandidate{id, c, m.distance, m.shift, m.yaw_rad};
+    scored.push_back(LoopCandidate{id, c, m.distance, m.shift, m.yaw_rad});
   }
+  if (scored.empty()) return std::nullopt;
+  // Ties keep the candidate stage 1 ranked first.
+  LoopCandidate best = *std::min_element(
+      scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.distance < b.distance; });
+  const auto gap = static_cast<std::size_t>(config_.uniqueness_gap);
+  for (const LoopCandidate& c : scored) {
+    const std::size_t apart = c.match > best.match ? c.match - best.match : best.match - c.match;
+    if (apart >= gap) best.runner_up_distance = std::min(best.runner_up_distance, c.distance);
+  }
+  // Strict: two places that both match perfectly are not unique.
+  best.unique =
+      config_.uniqueness_ratio >= 1.0 || best.distance < config_.uniqueness_ratio * best.runner_up_distance;
   return best;
 }
 
