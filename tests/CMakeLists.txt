@@ -9,6 +9,7 @@ arbor_test(frontend DEPS arbor::frontend arbor::io arbor::sim arbor::eval TBB::t
 arbor_test(sim DEPS arbor::sim arbor::io TBB::tbb)
 arbor_test(eval DEPS arbor::eval arbor::io)
 arbor_test(loop DEPS arbor::loop)
+arbor_test(backend DEPS arbor::backend arbor::io)
 arbor_test(registration DEPS arbor::registration arbor::io arbor::sim arbor::frontend TBB::tbb)
 arbor_test(integration DEPS arbor::io arbor::eval arbor::sim nlohmann_json::nlohmann_json)
 
