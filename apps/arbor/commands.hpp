@@ -22,5 +22,7 @@ Runner register_run(CLI::App& app);
 
 /// `arbor loops`: loop detection and verification scored against ground truth.
 Runner register_loops(CLI::App& app);
+/// `arbor compare`: the paper's Table 1, every mode on one recording against ground truth.
+Runner register_compare(CLI::App& app);
 
 }  // namespace arbor::cli

@@ -21,22 +21,6 @@ double event_recall(std::size_t detected, std::size_t events) {
   return events == 0 ? 0.0 : static_cast<double>(detected) / static_cast<double>(events);
 }
 
-// The text lands under its name only once it is whole: a crash or a full disk leaves the old file
-// (or none), never a truncated one.
-void write_text_file(const fs::path& file, const std::string& text) {
-  const fs::path partial = fs::path(file).concat(".partial");
-  std::ofstream out(partial, std::ios::binary);
-  out << text;
-  out.close();
-  std::error_code failed;
-  if (!out) {
-    fs::remove(partial, failed);
-    throw io::FileError(file, "", "cannot write " + partial.string());
-  }
-  fs::rename(partial, file, failed);
-  if (failed) throw io::FileError(file, "", "cannot rename " + partial.string() + ": " + failed.message());
-}
-
 std::string loops_csv(const LoopsReport& r) {
   std::string s = "query,match,query_stamp_s,match_stamp_s,distance,shift,yaw_deg,gt_distance_m";
   for (const RadiusScore& rs : r.radii) s += ",true_R" + radius_label(rs.radius_m);

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   add(arbor::cli::register_simulate(app));
   add(arbor::cli::register_run(app));
   add(arbor::cli::register_loops(app));
+  add(arbor::cli::register_compare(app));
 
   try {
     app.parse(argc, argv);

@@ -6,3 +6,4 @@ arbor_module(io DEPS arbor::core arbor::sim arbor::frontend arbor::backend PRIVA
 arbor_module(eval DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(registration DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(loop DEPS arbor::core)
+arbor_module(pipeline DEPS arbor::core arbor::frontend arbor::loop arbor::registration arbor::backend)

@@ -1,0 +1,181 @@
+// `arbor compare`: the paper's Table 1. Runs the pipeline in each mode on the same recording, scores
+// each trajectory against the ground truth (SE(3)-aligned APE: the paper's RMSE and STD, eq. 7-8),
+// and prints and writes the table with the reductions against LeGO-LOAM.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "arbor/eval/evaluate.hpp"
+#include "arbor/io/error.hpp"
+#include "arbor/io/frontend_yaml.hpp"
+#include "arbor/io/scan_sequence.hpp"
+#include "arbor/io/trajectory_io.hpp"
+#include "arbor/pipeline/slam_config.hpp"
+#include "commands.hpp"
+#include "json_file.hpp"
+#include "slam_run.hpp"
+
+namespace arbor::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct CompareOptions {
+  std::string input, gt, gt_times, out, modes = "loam,lego,sc-ndt-icp", sensor = "os1-64", config_file;
+  std::string scene;  ///< the table's Scene column; default: the input folder's name
+  bool sensor_given = false;
+  std::size_t max_frames = 0;
+};
+
+struct Row {
+  std::string mode;
+  double length_m = 0.0, time_s = 0.0, cpu_percent = 0.0, rmse_m = 0.0, std_m = 0.0;
+  std::size_t loops_accepted = 0;
+};
+
+std::vector<std::string> parse_modes(const std::string& text) {
+  std::vector<std::string> modes;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', start);
+    const std::string m = text.substr(start, comma == std::string::npos ? comma : comma - start);
+    const auto& known = pipeline::slam_modes();
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      throw io::ConfigError("--modes", "", "unknown mode '" + m + "' (loam, lego, sc-ndt-icp)");
+    if (std::find(modes.begin(), modes.end(), m) != modes.end())
+      throw io::ConfigError("--modes", "", "mode '" + m + "' is given twice");
+    modes.push_back(m);
+    if (comma == std::string::npos) return modes;
+    start = comma + 1;
+  }
+}
+
+/// The ground truth with one stamp per pose: TUM files carry theirs, KITTI files take --gt-times or
+/// the recording's times.txt.
+Trajectory read_ground_truth(const CompareOptions& o, const io::ScanSequence& seq) {
+  if (io::detect_trajectory_format(o.gt) == io::TrajectoryFormat::Tum) return io::read_tum_trajectory(o.gt);
+  if (!o.gt_times.empty()) return io::read_kitti_trajectory(o.gt, fs::path(o.gt_times));
+  Trajectory gt = io::read_kitti_trajectory(o.gt);
+  if (!seq.has_times())
+    throw io::ConfigError(
+        "--gt-times", "",
+        "the KITTI ground truth has no stamps and " + seq.root().string() + " no times.txt: give --gt-times");
+  if (gt.size() != seq.size())
+    throw io::FormatError(
+        o.gt, "", fmt::format("{} poses for {} scans in {}", gt.size(), seq.size(), seq.root().string()));
+  gt.stamps_s.clear();
+  for (std::size_t i = 0; i < seq.size(); ++i) gt.stamps_s.push_back(seq.stamp_s(i));
+  return gt;
+}
+
+std::string reduction(double value, const std::optional<Row>& lego, double Row::*field) {
+  if (!lego) return "";
+  const double base = (*lego).*field;
+  if (!(base > 0.0)) return "";
+  return fmt::format("{:+.1f} %", 100.0 * (value - base) / base);
+}
+
+std::string markdown_table(const std::string& scene, const std::vector<Row>& rows) {
+  std::optional<Row> lego;
+  for (const Row& r : rows)
+    if (r.mode == "lego") lego = r;
+  std::string s =
+      "| Scene | Algorithm | Length (m) | Time (s) | CPU Rate (%) | RMSE (m) | STD (m) | loops | RMSE vs "
+      "lego | "
+      "STD vs lego |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const Row& r : rows)
+    s += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.0f} | {:.3f} | {:.3f} | {} | {} | {} |\n", scene,
+                     r.mode, r.length_m, r.time_s, r.cpu_percent, r.rmse_m, r.std_m, r.loops_accepted,
+                     reduction(r.rmse_m, lego, &Row::rmse_m), reduction(r.std_m, lego, &Row::std_m));
+  return s;
+}
+
+int run_compare(const CompareOptions& o) {
+  // Everything is read and checked before the first mode runs.
+  const std::vector<std::string> modes = parse_modes(o.modes);
+  const io::ScanSequence seq(o.input);
+  const Trajectory gt = read_ground_truth(o, seq);
+  frontend::LidarFrontendConfig front;
+  if (!o.config_file.empty()) front = io::read_frontend_config(o.config_file);
+  if (o.config_file.empty() || o.sensor_given) front.sensor = frontend::sensor_preset(o.sensor);
+  const std::string scene =
+      o.scene.empty() ? fs::path(o.input).lexically_normal().filename().string() : o.scene;
+  const fs::path out = o.out;
+
+  std::vector<Row> rows;
+  nlohmann::json json_rows = nlohmann::json::array();
+  for (const std::string& mode : modes) {
+    pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(mode);
+    config.frontend = front;
+    SlamRunOptions run;
+    run.mode = mode;
+    run.max_frames = o.max_frames;
+    const SlamRunResult r = run_slam(seq, config, out / mode, run);
+    const eval::EvalReport e = eval::evaluate(gt, r.trajectory);
+    Row row{mode,
+            r.summary["length_m"].get<double>(),
+            r.summary["wall_time_s"].get<double>(),
+            r.summary["cpu_percent"].get<double>(),
+            e.paper.rmse_m,
+            e.paper.std_m,
+            r.summary["loops"]["accepted"].get<std::size_t>()};
+    std::cout << fmt::format("{}: RMSE {:.3f} m, STD {:.3f} m, {:.1f} s, {} loops accepted\n", mode,
+                             row.rmse_m, row.std_m, row.time_s, row.loops_accepted);
+    rows.push_back(row);
+    json_rows.push_back({{"scene", scene},
+                         {"algorithm", mode},
+                         {"length_m", row.length_m},
+                         {"time_s", row.time_s},
+                         {"cpu_percent", row.cpu_percent},
+                         {"rmse_m", row.rmse_m},
+                         {"std_m", row.std_m},
+                         {"matched_poses", e.matched},
+                         {"loops_accepted", row.loops_accepted},
+                         {"summary", r.summary}});
+  }
+  const std::string table = markdown_table(scene, rows);
+  std::cout << "\n" << table;
+  write_text_file(out / "table1.md", table);
+  write_json_file(out / "table1.json", {{"scene", scene}, {"ground_truth", o.gt}, {"rows", json_rows}});
+  std::cout << "outputs: " << out.string() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Runner register_compare(CLI::App& app) {
+  auto o = std::make_shared<CompareOptions>();
+  auto* sub =
+      app.add_subcommand("compare",
+                         "The paper's Table 1: run SLAM in each mode on one recording and compare the "
+                         "trajectories against ground truth");
+  sub->add_option("input", o->input,
+                  "Scan directory (KITTI sequence, or .bin/.pcd/.ply files with times.txt)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--gt", o->gt, "Ground-truth poses: TUM, or KITTI (stamped by --gt-times or times.txt)")
+      ->required();
+  sub->add_option("--gt-times", o->gt_times,
+                  "Stamps of a KITTI ground truth (default: the input's times.txt)");
+  sub->add_option("--out", o->out, "Output directory: one folder per mode, table1.md, table1.json")
+      ->required();
+  sub->add_option("--modes", o->modes, "Comma-separated modes")->capture_default_str();
+  sub->add_option("--scene", o->scene, "Scene name for the table (default: the input folder's name)");
+  sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
+  CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
+  sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
+      ->capture_default_str();
+  return [o, sensor] {
+    o->sensor_given = sensor->count() > 0;
+    return run_compare(*o);
+  };
+}
+
+}  // namespace arbor::cli

@@ -1,0 +1,164 @@
+#include "slam_run.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <vector>
+
+#include "arbor/io/error.hpp"
+#include "arbor/io/frontend_yaml.hpp"
+#include "arbor/io/g2o.hpp"
+#include "arbor/io/pcd.hpp"
+#include "arbor/io/ply.hpp"
+#include "arbor/io/trajectory_io.hpp"
+#include "arbor/pipeline/slam.hpp"
+#include "json_file.hpp"
+#include "progress.hpp"
+#include "resource_usage.hpp"
+
+namespace arbor::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct FrameStats {
+  std::vector<double> ms;
+  frontend::FrontendTimings stage_sum;
+  double loop_ms = 0.0, optimization_ms = 0.0, max_loop_ms = 0.0;
+  std::size_t keyframes = 0, warnings = 0;
+  void add(const pipeline::SlamFrameResult& r, double ms_frame) {
+    ms.push_back(ms_frame);
+    const auto& t = r.frontend.timings;
+    stage_sum.deskew_ms += t.deskew_ms;
+    stage_sum.projection_ms += t.projection_ms;
+    stage_sum.ground_ms += t.ground_ms;
+    stage_sum.segmentation_ms += t.segmentation_ms;
+    stage_sum.features_ms += t.features_ms;
+    stage_sum.odometry_ms += t.odometry_ms;
+    stage_sum.mapping_ms += t.mapping_ms;
+    loop_ms += r.loop_ms;
+    optimization_ms += r.optimization_ms;
+    max_loop_ms = std::max(max_loop_ms, r.loop_ms + r.optimization_ms);
+    keyframes += r.is_keyframe;
+    warnings += r.frontend.warnings.size();
+  }
+  double percentile(double q) const {
+    if (ms.empty()) return 0.0;
+    std::vector<double> s = ms;
+    std::sort(s.begin(), s.end());
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(s.size() - 1) + 0.5);
+    return s[std::min(k, s.size() - 1)];
+  }
+};
+
+std::string loops_csv(const std::vector<pipeline::LoopRecord>& loops) {
+  std::string s =
+      "query,match,query_stamp_s,match_stamp_s,distance,gated,registered,fitness,alternative_fitness,"
+      "accepted,x,y,"
+      "z,yaw_deg,registration_ms\n";
+  for (const auto& l : loops) {
+    const Eigen::Vector3d t = l.T_match_query.translation();
+    const double yaw = std::atan2(l.T_match_query.linear()(1, 0), l.T_match_query.linear()(0, 0));
+    s += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{},{:.6g},{:.6g},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f}\n",
+                     l.query, l.match, l.query_stamp_s, l.match_stamp_s, l.distance, l.gated ? 1 : 0,
+                     l.registered ? 1 : 0, l.fitness, l.alternative_fitness, l.accepted ? 1 : 0, t.x(), t.y(),
+                     t.z(), yaw * 180.0 / M_PI, l.registration_ms);
+  }
+  return s;
+}
+
+nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam, const FrameStats& f,
+                            const Trajectory& traj, double wall_s, double cpu_percent,
+                            const fs::path& input) {
+  const double n = std::max<double>(1.0, static_cast<double>(f.ms.size()));
+  double mean = 0.0;
+  for (double m : f.ms) mean += m;
+  const auto& s = f.stage_sum;
+  std::size_t gated = 0, registered = 0, accepted = 0;
+  for (const auto& l : slam.loops()) {
+    gated += l.gated;
+    registered += l.registered;
+    accepted += l.accepted;
+  }
+  const double duration_s = traj.stamps_s.empty() ? 0.0 : traj.stamps_s.back() - traj.stamps_s.front();
+  const pipeline::SlamConfig& c = slam.config();
+  return {{"mode", o.mode},
+          {"detector", pipeline::to_string(c.detector)},
+          {"verifier", c.detector == pipeline::LoopDetectorKind::None ? "" : pipeline::to_string(c.verifier)},
+          {"input", input.string()},
+          {"frames", f.ms.size()},
+          {"keyframes", f.keyframes},
+          {"length_m", traj.length_m()},
+          {"duration_s", duration_s},
+          {"wall_time_s", wall_s},
+          {"real_time_factor", wall_s > 0.0 ? duration_s / wall_s : 0.0},
+          {"cpu_percent", cpu_percent},
+          {"peak_memory_mib", peak_memory_mib()},
+          {"ms_per_frame",
+           {{"mean", mean / n},
+            {"median", f.percentile(0.5)},
+            {"p95", f.percentile(0.95)},
+            {"max", f.percentile(1.0)}}},
+          {"stage_ms_mean",
+           {{"deskew", s.deskew_ms / n},
+            {"projection", s.projection_ms / n},
+            {"ground", s.ground_ms / n},
+            {"segmentation", s.segmentation_ms / n},
+            {"features", s.features_ms / n},
+            {"odometry", s.odometry_ms / n},
+            {"mapping", s.mapping_ms / n},
+            {"loop_closure", f.loop_ms / n},
+            {"optimization", f.optimization_ms / n}}},
+          {"loops",
+           {{"proposed", slam.loops().size()},
+            {"gated", gated},
+            {"registered", registered},
+            {"accepted", accepted},
+            {"optimizations", slam.optimizations()},
+            {"slowest_keyframe_ms", f.max_loop_ms}}},
+          {"warnings", f.warnings}};
+}
+
+}  // namespace
+
+SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config, const fs::path& out,
+                       const SlamRunOptions& o) {
+  fs::create_directories(out);
+  io::write_frontend_config(out / "config.yaml", config.frontend);
+  pipeline::Slam slam(config);
+  FrameStats stats;
+  const std::size_t frames = o.max_frames > 0 ? std::min(o.max_frames, seq.size()) : seq.size();
+  Progress progress(o.mode, frames);
+  const CpuMeter meter;
+  for (std::size_t i = 0; i < frames; ++i) {
+    const PointCloud scan = seq.read(i);
+    const CpuMeter frame_clock;
+    const pipeline::SlamFrameResult r = slam.process(scan);
+    stats.add(r, 1e3 * frame_clock.wall_s());
+    for (const auto& w : r.frontend.warnings)
+      std::cerr << fmt::format("arbor: warning: frame {}: {}\n", i, w);
+    if (o.progress) progress.update(i + 1);
+  }
+  slam.finish();
+  const double wall_s = meter.wall_s(), cpu = meter.cpu_percent();
+  if (o.progress) progress.finish();
+
+  SlamRunResult result;
+  result.trajectory = slam.trajectory();
+  io::write_kitti_trajectory(out / "trajectory.txt", result.trajectory);
+  io::write_tum_trajectory(out / "trajectory_tum.txt", result.trajectory);
+  io::write_kitti_trajectory(out / "odometry.txt", slam.odometry());
+  const PointCloud map = slam.map();
+  io::write_pcd(out / "map.pcd", map, io::PcdEncoding::BinaryCompressed);
+  io::write_ply(out / "map.ply", map);
+  io::write_g2o(out / "graph.g2o", slam.graph());
+  write_text_file(out / "loops.csv", loops_csv(slam.loops()));
+  result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.root());
+  write_json_file(out / "summary.json", result.summary);
+  return result;
+}
+
+}  // namespace arbor::cli

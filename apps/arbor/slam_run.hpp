@@ -1,0 +1,32 @@
+#pragma once
+// One SLAM run over a scan directory, shared by `arbor run` and `arbor compare`: the pipeline in one
+// mode, its outputs written into a folder, and the figures the paper's Table 1 reports.
+#include <cstddef>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "arbor/core/trajectory.hpp"
+#include "arbor/io/scan_sequence.hpp"
+#include "arbor/pipeline/slam_config.hpp"
+
+namespace arbor::cli {
+
+struct SlamRunOptions {
+  std::string mode;            ///< the name recorded in the outputs (loam, lego, sc-ndt-icp, or custom)
+  std::size_t max_frames = 0;  ///< 0: all
+  bool progress = true;
+};
+
+struct SlamRunResult {
+  Trajectory trajectory;   ///< corrected, one pose per frame
+  nlohmann::json summary;  ///< what summary.json holds
+};
+
+/// Runs the pipeline over `seq` and writes into `out` (created): trajectory.txt / trajectory_tum.txt
+/// (corrected), odometry.txt (the front end alone), map.pcd / map.ply, graph.g2o, loops.csv,
+/// config.yaml (the front end's) and summary.json (last).
+SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config,
+                       const std::filesystem::path& out, const SlamRunOptions& options);
+
+}  // namespace arbor::cli

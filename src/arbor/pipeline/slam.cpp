@@ -1,0 +1,249 @@
+#include "arbor/pipeline/slam.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "arbor/backend/pose_graph_optimizer.hpp"
+#include "arbor/core/voxel_grid.hpp"
+#include "arbor/loop/scan_context.hpp"
+
+namespace arbor::pipeline {
+
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+backend::Matrix6d diagonal_information(double sigma_m, double sigma_rad) {
+  backend::Matrix6d info = backend::Matrix6d::Zero();
+  info.diagonal() << Eigen::Vector3d::Constant(1.0 / (sigma_m * sigma_m)),
+      Eigen::Vector3d::Constant(1.0 / (sigma_rad * sigma_rad));
+  return info;
+}
+
+// The scan's finite points (and their intensities), voxel-downsampled.
+PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m) {
+  PointCloud finite;
+  const bool intensity = scan.has_intensity();
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (!scan.points[i].allFinite()) continue;
+    finite.points.push_back(scan.points[i]);
+    if (intensity) finite.intensity.push_back(scan.intensity[i]);
+  }
+  return voxel_downsample(finite, leaf_m);
+}
+
+Eigen::Isometry3d yaw_rotation(double yaw_rad) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return T;
+}
+
+}  // namespace
+
+struct Slam::Detectors {
+  explicit Detectors(const loop::ScanContextSearchConfig& c) : scan_context(c) {}
+  loop::ScanContextDatabase scan_context;
+  std::vector<double> yaw_guess_rad;  ///< per keyframe, Scan Context's yaw of its proposal
+};
+
+Slam::Slam(const SlamConfig& config) : config_(config), frontend_((config.validate(), config.frontend)) {
+  loop::ScanContextSearchConfig sc = config_.scan_context;
+  sc.exclude_recent_s = std::max(sc.exclude_recent_s, config_.min_loop_age_s);
+  detectors_ = std::make_unique<Detectors>(sc);
+}
+Slam::~Slam() = default;
+Slam::Slam(Slam&&) noexcept = default;
+Slam& Slam::operator=(Slam&&) noexcept = default;
+
+SlamFrameResult Slam::process(const PointCloud& scan) {
+  SlamFrameResult out;
+  out.frontend = frontend_.process(scan);
+  const std::size_t frame = frames_.size();
+  out.is_keyframe = out.frontend.is_keyframe || keyframes_.empty();
+  if (out.is_keyframe) add_keyframe(scan, frame, out.frontend, out);
+  frames_.push_back({out.frontend.stamp_s, out.frontend.T_world_lidar, keyframes_.size() - 1});
+  out.T_map_lidar = correction() * out.frontend.T_world_lidar;
+  return out;
+}
+
+void Slam::add_keyframe(const PointCloud& scan, std::size_t frame, const frontend::FrontendResult& r,
+                        SlamFrameResult& out) {
+  const std::size_t k = keyframes_.size();
+  const Eigen::Isometry3d T_map_odom = correction();
+  Keyframe kf;
+  kf.frame = frame;
+  kf.stamp_s = r.stamp_s;
+  kf.T_odom_lidar = r.T_world_lidar;
+  kf.cloud = keyframe_cloud(scan, config_.keyframe_leaf_m);
+  if (k > 0) {
+    const Keyframe& prev = keyframes_.back();
+    kf.path_m = prev.path_m + (prev.T_odom_lidar.translation() - kf.T_odom_lidar.translation()).norm();
+  }
+  graph_.add_node(k, T_map_odom * kf.T_odom_lidar, k == 0);
+  if (k > 0) {
+    graph_.add_edge(k - 1, k, keyframes_.back().T_odom_lidar.inverse() * kf.T_odom_lidar,
+                    diagonal_information(config_.odometry_sigma_m, config_.odometry_sigma_rad),
+                    backend::EdgeKind::Odometry);
+  }
+  keyframes_.push_back(std::move(kf));
+  if (config_.detector == LoopDetectorKind::None) return;
+
+  const auto start = std::chrono::steady_clock::now();
+  if (config_.detector == LoopDetectorKind::ScanContext)
+    detectors_->scan_context.add(scan.points, keyframes_.back().stamp_s);
+  std::optional<LoopRecord> loop = propose_loop(k);
+  if (loop && !loop->gated) verify_loop(*loop);
+  out.loop_ms = ms_since(start);
+  if (!loop) return;
+  if (loop->accepted) {
+    graph_.add_edge(loop->match, loop->query, loop->T_match_query,
+                    diagonal_information(config_.loop_sigma_m, config_.loop_sigma_rad),
+                    backend::EdgeKind::Loop);
+    dirty_ = true;
+    const auto opt_start = std::chrono::steady_clock::now();
+    optimize_graph(out);
+    out.optimization_ms = ms_since(opt_start);
+  }
+  loops_.push_back(*loop);
+  out.loop = loop;
+}
+
+std::optional<LoopRecord> Slam::propose_loop(std::size_t query) {
+  const Keyframe& q = keyframes_[query];
+  LoopRecord loop;
+  loop.query = query;
+  loop.query_stamp_s = q.stamp_s;
+  if (config_.detector == LoopDetectorKind::ScanContext) {
+    const std::optional<loop::LoopCandidate> best = detectors_->scan_context.best_match(query);
+    if (!best || !detectors_->scan_context.is_loop(*best)) return std::nullopt;
+    loop.match = best->match;
+    loop.distance = best->distance;
+    detectors_->yaw_guess_rad.resize(query + 1, 0.0);
+    detectors_->yaw_guess_rad[query] = best->yaw_rad;
+    // The drift gate: the odometry against Scan Context's claim (the query at the match, turned).
+    const Keyframe& m = keyframes_[loop.match];
+    loop.gated = !loop::plausible_loop(m.T_odom_lidar.inverse() * q.T_odom_lidar, yaw_rotation(best->yaw_rad),
+                                       q.path_m - m.path_m, config_.drift_gate);
+  } else {
+    // LeGO-LOAM: the nearest old-enough keyframe to the current estimate of the query's position.
+    const Eigen::Vector3d here = graph_.node(query).pose.translation();
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < query; ++j) {
+      if (keyframes_[j].stamp_s > q.stamp_s - config_.min_loop_age_s) break;
+      const double d = (graph_.node(j).pose.translation() - here).norm();
+      if (d < best) {
+        best = d;
+        loop.match = j;
+      }
+    }
+    if (!(best <= config_.euclidean_radius_m)) return std::nullopt;
+    loop.distance = best;
+  }
+  loop.match_stamp_s = keyframes_[loop.match].stamp_s;
+  return loop;
+}
+
+void Slam::verify_loop(LoopRecord& loop) const {
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t q = loop.query, m = loop.match;
+  // The guess: Scan Context's yaw at the match's place, or the current estimate's relative pose.
+  const Eigen::Isometry3d guess = config_.detector == LoopDetectorKind::ScanContext
+                                      ? yaw_rotation(detectors_->yaw_guess_rad.at(q))
+                                      : graph_.node(m).pose.inverse() * graph_.node(q).pose;
+  registration::RegistrationResult r;
+  if (config_.verifier == LoopVerifierKind::NdtIcp) {
+    const auto span = static_cast<std::size_t>(config_.ndt_submap_keyframes);
+    // Online the query has no keyframes after it: its submap reaches back twice as far.
+    const auto source = submap(q, q - std::min(q, 2 * span), q);
+    const auto target = submap(m, m - std::min(m, span), std::min(m + span, q - 1));
+    r = registration::ndt_icp_align(source, target, guess, config_.ndt_icp);
+    loop.accepted = registration::accepted(r, config_.ndt_icp);
+  } else {
+    const auto span = static_cast<std::size_t>(config_.lego_submap_keyframes);
+    const auto source = submap(q, q, q);
+    const auto target = submap(m, m - std::min(m, span), std::min(m + span, q - 1));
+    r = registration::lego_icp_align(source, target, guess, config_.lego_icp);
+    loop.accepted = registration::accepted(r, config_.lego_icp);
+  }
+  loop.registered = true;
+  loop.fitness = r.fitness;
+  loop.alternative_fitness = r.alternative_fitness;
+  loop.T_match_query = r.T_target_source;
+  loop.registration_ms = ms_since(start);
+}
+
+std::vector<Eigen::Vector3f> Slam::submap(std::size_t centre, std::size_t first, std::size_t last) const {
+  std::vector<Eigen::Vector3f> merged;
+  const Eigen::Isometry3d T_centre_odom = keyframes_[centre].T_odom_lidar.inverse();
+  for (std::size_t j = first; j <= last; ++j) {
+    const Eigen::Isometry3f T = (T_centre_odom * keyframes_[j].T_odom_lidar).cast<float>();
+    for (const auto& p : keyframes_[j].cloud.points) merged.push_back(T * p);
+  }
+  return voxel_centroids(merged, config_.registration_leaf_m);
+}
+
+void Slam::optimize_graph(SlamFrameResult& out) {
+  const backend::OptimizationSummary s = backend::optimize(graph_, config_.optimizer);
+  ++optimizations_;
+  dirty_ = false;
+  if (!s.converged) out.frontend.warnings.push_back("pose graph: " + s.message);
+}
+
+void Slam::finish() {
+  if (!dirty_) return;
+  SlamFrameResult ignored;
+  optimize_graph(ignored);
+}
+
+Eigen::Isometry3d Slam::correction() const {
+  if (keyframes_.empty()) return Eigen::Isometry3d::Identity();
+  const std::size_t k = keyframes_.size() - 1;
+  return graph_.node(k).pose * keyframes_[k].T_odom_lidar.inverse();
+}
+
+Trajectory Slam::trajectory() const {
+  Trajectory t;
+  for (const Frame& f : frames_) {
+    const Keyframe& kf = keyframes_[f.keyframe];
+    t.stamps_s.push_back(f.stamp_s);
+    t.poses.push_back(graph_.node(f.keyframe).pose * (kf.T_odom_lidar.inverse() * f.T_odom_lidar));
+  }
+  return t;
+}
+
+Trajectory Slam::odometry() const {
+  Trajectory t;
+  for (const Frame& f : frames_) {
+    t.stamps_s.push_back(f.stamp_s);
+    t.poses.push_back(f.T_odom_lidar);
+  }
+  return t;
+}
+
+PointCloud Slam::map() const {
+  PointCloud merged;
+  std::size_t compacted = 0;
+  bool intensity = !keyframes_.empty();
+  for (const Keyframe& kf : keyframes_) intensity = intensity && kf.cloud.has_intensity();
+  for (std::size_t k = 0; k < keyframes_.size(); ++k) {
+    const Eigen::Isometry3f T = graph_.node(k).pose.cast<float>();
+    const PointCloud& c = keyframes_[k].cloud;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      merged.points.push_back(T * c.points[i]);
+      if (intensity) merged.intensity.push_back(c.intensity[i]);
+    }
+    // Keep the working set bounded on long runs: downsample whenever it has doubled.
+    if (merged.size() > 2 * compacted + 500000) {
+      merged = voxel_downsample(merged, config_.map_leaf_m);
+      compacted = merged.size();
+    }
+  }
+  return voxel_downsample(merged, config_.map_leaf_m);
+}
+
+}  // namespace arbor::pipeline

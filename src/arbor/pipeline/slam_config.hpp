@@ -1,0 +1,79 @@
+#pragma once
+// The SLAM pipeline's configuration: the front end, which loop detector and which verifier, the
+// pose graph's noise model and the optimiser. The paper's three methods are three presets of it
+// (SlamConfig::for_mode), and the detector and the verifier can be mixed for ablations.
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "arbor/backend/pose_graph_optimizer.hpp"
+#include "arbor/frontend/lidar_frontend.hpp"
+#include "arbor/loop/drift_gate.hpp"
+#include "arbor/loop/scan_context_database.hpp"
+#include "arbor/registration/lego_icp.hpp"
+#include "arbor/registration/ndt_icp.hpp"
+
+namespace arbor::pipeline {
+
+enum class LoopDetectorKind { None, Euclidean, ScanContext };
+enum class LoopVerifierKind { LegoIcp, NdtIcp };
+
+/// "none" | "euclidean" | "sc", and "icp" | "ndt-icp"; std::invalid_argument otherwise.
+LoopDetectorKind parse_loop_detector(const std::string& name);
+LoopVerifierKind parse_loop_verifier(const std::string& name);
+std::string to_string(LoopDetectorKind kind);
+std::string to_string(LoopVerifierKind kind);
+
+struct SlamConfig {
+  frontend::LidarFrontendConfig frontend;
+  LoopDetectorKind detector = LoopDetectorKind::ScanContext;
+  LoopVerifierKind verifier = LoopVerifierKind::NdtIcp;
+
+  /// Scan Context (the paper's detector, with our uniqueness test) and the drift gate in front of
+  /// its registration.
+  loop::ScanContextSearchConfig scan_context;
+  loop::DriftGateConfig drift_gate;
+  /// LeGO-LOAM's search: the nearest keyframe within this radius of the current (corrected)
+  /// position estimate and older than min_loop_age_s (historyKeyframeSearchRadius).
+  double euclidean_radius_m = 7.0;
+  /// A loop's match is at least this much older than the query (LeGO-LOAM, Scan Context: 30 s).
+  double min_loop_age_s = 30.0;
+
+  registration::NdtIcpConfig ndt_icp = default_ndt_icp();
+  registration::LegoIcpConfig lego_icp;
+  /// Keyframes merged into the verification clouds: NDT-ICP registers the query's last
+  /// ndt_submap_keyframes + 1 keyframes onto the match and ndt_submap_keyframes either side of it;
+  /// LeGO-LOAM the query's scan alone onto lego_submap_keyframes either side of the match.
+  int ndt_submap_keyframes = 1;
+  int lego_submap_keyframes = 25;
+  /// Voxel leaf of the keyframe clouds kept for verification and the map, m.
+  double keyframe_leaf_m = 0.2;
+  /// And of the clouds handed to the registration, m.
+  double registration_leaf_m = 0.3;
+
+  /// Standard deviations of the edges, per axis: odometry between consecutive keyframes (about
+  /// 1 m apart) and loops. Translation in m, rotation in rad.
+  double odometry_sigma_m = 0.02;
+  double odometry_sigma_rad = 0.002;
+  double loop_sigma_m = 0.05;
+  double loop_sigma_rad = 0.005;
+  backend::OptimizerConfig optimizer;
+
+  /// Voxel leaf of the global map rebuilt from the corrected keyframes, m.
+  double map_leaf_m = 0.2;
+
+  void validate() const;  ///< throws std::invalid_argument naming the field
+
+  /// The paper's Table 1 methods: "loam" (no loop closure), "lego" (Euclidean + LeGO-LOAM's ICP),
+  /// "sc-ndt-icp" (Scan Context + NDT-ICP); std::invalid_argument otherwise. The front end is
+  /// left at its defaults.
+  static SlamConfig for_mode(const std::string& mode);
+  /// The registration the loop verification uses: starts along the direction of travel and in yaw.
+  static registration::NdtIcpConfig default_ndt_icp();
+};
+
+/// The mode names for_mode() accepts, in the paper's order.
+const std::vector<std::string>& slam_modes();
+
+}  // namespace arbor::pipeline

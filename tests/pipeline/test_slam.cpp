@@ -1,0 +1,71 @@
+// The SLAM pipeline's plumbing: the modes, the config checks, and a short simulated run whose
+// trajectory, graph and map are consistent with the front end it wraps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "arbor/pipeline/slam.hpp"
+#include "arbor/sim/lidar_model.hpp"
+#include "arbor/sim/route.hpp"
+#include "arbor/sim/scan_simulator.hpp"
+#include "arbor/sim/scene.hpp"
+
+namespace ap = arbor::pipeline;
+
+TEST(SlamConfig, ModesAreThePapersMethods) {
+  EXPECT_EQ(ap::SlamConfig::for_mode("loam").detector, ap::LoopDetectorKind::None);
+  const ap::SlamConfig lego = ap::SlamConfig::for_mode("lego");
+  EXPECT_EQ(lego.detector, ap::LoopDetectorKind::Euclidean);
+  EXPECT_EQ(lego.verifier, ap::LoopVerifierKind::LegoIcp);
+  const ap::SlamConfig sc = ap::SlamConfig::for_mode("sc-ndt-icp");
+  EXPECT_EQ(sc.detector, ap::LoopDetectorKind::ScanContext);
+  EXPECT_EQ(sc.verifier, ap::LoopVerifierKind::NdtIcp);
+  EXPECT_FALSE(sc.ndt_icp.start_offsets_m.empty());  // the along-row starts of the verification
+  EXPECT_THROW(ap::SlamConfig::for_mode("slam"), std::invalid_argument);
+  EXPECT_EQ(ap::parse_loop_detector(ap::to_string(ap::LoopDetectorKind::Euclidean)),
+            ap::LoopDetectorKind::Euclidean);
+  EXPECT_EQ(ap::parse_loop_verifier("icp"), ap::LoopVerifierKind::LegoIcp);
+  EXPECT_THROW(ap::parse_loop_verifier("gicp"), std::invalid_argument);
+  ap::SlamConfig bad = sc;
+  bad.loop_sigma_m = 0.0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = sc;
+  bad.keyframe_leaf_m = std::nan("");
+  EXPECT_THROW(ap::Slam{bad}, std::invalid_argument);
+}
+
+TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
+  const arbor::sim::Scene scene = arbor::sim::build_scene(arbor::sim::scene_preset("vineyard"));
+  arbor::sim::RouteConfig route;
+  route.kind = arbor::sim::RouteKind::Short;
+  const arbor::sim::RobotPath path(arbor::sim::route_waypoints(route.kind, scene.layout), route,
+                                   scene.world.terrain(), 3);
+  const arbor::sim::ScanSimulator simulator(scene.world, arbor::sim::lidar_preset("os1-64"), {});
+  // Scan Context runs on every keyframe but nothing is old enough to be a loop in 6 s.
+  ap::Slam slam(ap::SlamConfig::for_mode("sc-ndt-icp"));
+  const double period = slam.config().frontend.sensor.scan_period_s();
+  constexpr int kScans = 60;
+  for (int k = 0; k < kScans; ++k) {
+    const ap::SlamFrameResult r =
+        slam.process(simulator.simulate(path, k * period, static_cast<std::uint64_t>(k)));
+    EXPECT_TRUE(r.T_map_lidar.isApprox(r.frontend.T_world_lidar, 1e-12)) << k;
+    EXPECT_FALSE(r.loop.has_value());
+  }
+  slam.finish();
+  const arbor::Trajectory traj = slam.trajectory(), odom = slam.odometry();
+  ASSERT_EQ(traj.size(), static_cast<std::size_t>(kScans));
+  ASSERT_EQ(odom.size(), traj.size());
+  for (std::size_t i = 0; i < traj.size(); ++i) EXPECT_TRUE(traj.poses[i].isApprox(odom.poses[i], 1e-9)) << i;
+  EXPECT_GE(slam.keyframes().size(), 3u);  // 6 s at 0.5-1 m/s, one per metre
+  EXPECT_EQ(slam.graph().size(), slam.keyframes().size());
+  EXPECT_EQ(slam.graph().edges().size(), slam.keyframes().size() - 1);
+  EXPECT_TRUE(slam.loops().empty());
+  EXPECT_EQ(slam.optimizations(), 0u);
+  for (const auto& kf : slam.keyframes()) EXPECT_GT(kf.cloud.size(), 1000u);
+  const arbor::PointCloud map = slam.map();
+  EXPECT_GT(map.size(), slam.keyframes().front().cloud.size());
+  // The map is in the frame of the first scan, within the sensor's reach of the path.
+  for (const auto& p : map.points) ASSERT_LT(p.head<2>().norm(), 130.0f);
+}
