@@ -13,8 +13,10 @@
 #include <vector>
 
 #include "arbor/eval/evaluate.hpp"
+#include "arbor/eval/map_error.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
+#include "arbor/io/ply.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "arbor/pipeline/slam_config.hpp"
@@ -30,6 +32,7 @@ namespace fs = std::filesystem;
 struct CompareOptions {
   std::string input, gt, gt_times, out, modes = "loam,lego,sc-ndt-icp", sensor = "os1-64", config_file;
   std::string scene;  ///< the table's Scene column; default: the input folder's name
+  std::string world;  ///< a dense sample of the true surfaces; default: INPUT/world.ply when present
   bool sensor_given = false;
   std::size_t max_frames = 0;
 };
@@ -38,6 +41,7 @@ struct Row {
   std::string mode;
   double length_m = 0.0, time_s = 0.0, cpu_percent = 0.0, rmse_m = 0.0, std_m = 0.0;
   std::size_t loops_accepted = 0;
+  std::optional<eval::MapError> map_error;  ///< of the map against the true surfaces
 };
 
 std::vector<std::string> parse_modes(const std::string& text) {
@@ -88,13 +92,29 @@ std::string markdown_table(const std::string& scene, const std::vector<Row>& row
     if (r.mode == "lego") lego = r;
   std::string s =
       "| Scene | Algorithm | Length (m) | Time (s) | CPU Rate (%) | RMSE (m) | STD (m) | loops | RMSE vs "
-      "lego | "
-      "STD vs lego |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "lego "
+      "| STD vs lego | map error (m) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Row& r : rows)
-    s += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.0f} | {:.3f} | {:.3f} | {} | {} | {} |\n", scene,
+    s += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.0f} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", scene,
                      r.mode, r.length_m, r.time_s, r.cpu_percent, r.rmse_m, r.std_m, r.loops_accepted,
-                     reduction(r.rmse_m, lego, &Row::rmse_m), reduction(r.std_m, lego, &Row::std_m));
+                     reduction(r.rmse_m, lego, &Row::rmse_m), reduction(r.std_m, lego, &Row::std_m),
+                     r.map_error ? fmt::format("{:.3f}", r.map_error->mean_m) : std::string("-"));
   return s;
+}
+
+/// The run's map placed in the ground truth's frame by the ground-truth pose of the first scan (the
+/// map's frame), against the world sample.
+eval::MapError map_error(const SlamRunResult& r, const Trajectory& gt,
+                         const std::vector<Eigen::Vector3f>& world) {
+  std::size_t first = 0;
+  const double t0 = r.trajectory.stamps_s.empty() ? 0.0 : r.trajectory.stamps_s.front();
+  for (std::size_t i = 1; i < gt.size(); ++i)
+    if (std::abs(gt.stamps_s[i] - t0) < std::abs(gt.stamps_s[first] - t0)) first = i;
+  const Eigen::Isometry3f T = gt.poses.at(first).cast<float>();
+  std::vector<Eigen::Vector3f> placed;
+  placed.reserve(r.map.size());
+  for (const auto& p : r.map.points) placed.push_back(T * p);
+  return eval::map_to_surface_error(placed, world);
 }
 
 int run_compare(const CompareOptions& o) {
@@ -108,6 +128,11 @@ int run_compare(const CompareOptions& o) {
   const std::string scene =
       o.scene.empty() ? fs::path(o.input).lexically_normal().filename().string() : o.scene;
   const fs::path out = o.out;
+  fs::path world_file = o.world;
+  if (world_file.empty() && fs::exists(fs::path(o.input) / "world.ply"))
+    world_file = fs::path(o.input) / "world.ply";
+  std::vector<Eigen::Vector3f> world;
+  if (!world_file.empty()) world = io::read_ply(world_file).points;
 
   std::vector<Row> rows;
   nlohmann::json json_rows = nlohmann::json::array();
@@ -125,7 +150,8 @@ int run_compare(const CompareOptions& o) {
             r.summary["cpu_percent"].get<double>(),
             e.paper.rmse_m,
             e.paper.std_m,
-            r.summary["loops"]["accepted"].get<std::size_t>()};
+            r.summary["loops"]["accepted"].get<std::size_t>(),
+            world.empty() ? std::nullopt : std::optional<eval::MapError>(map_error(r, gt, world))};
     std::cout << fmt::format("{}: RMSE {:.3f} m, STD {:.3f} m, {:.1f} s, {} loops accepted\n", mode,
                              row.rmse_m, row.std_m, row.time_s, row.loops_accepted);
     rows.push_back(row);
@@ -138,6 +164,11 @@ int run_compare(const CompareOptions& o) {
                          {"std_m", row.std_m},
                          {"matched_poses", e.matched},
                          {"loops_accepted", row.loops_accepted},
+                         {"map_error_m", row.map_error ? nlohmann::json{{"mean", row.map_error->mean_m},
+                                                                        {"median", row.map_error->median_m},
+                                                                        {"p90", row.map_error->p90_m},
+                                                                        {"points", row.map_error->points}}
+                                                       : nlohmann::json()},
                          {"summary", r.summary}});
   }
   const std::string table = markdown_table(scene, rows);
@@ -168,6 +199,10 @@ Runner register_compare(CLI::App& app) {
       ->required();
   sub->add_option("--modes", o->modes, "Comma-separated modes")->capture_default_str();
   sub->add_option("--scene", o->scene, "Scene name for the table (default: the input folder's name)");
+  sub->add_option(
+      "--world", o->world,
+      "Dense sample of the true surfaces (PLY) to score each map against (default: INPUT/world.ply "
+      "when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
   CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")

@@ -151,9 +151,9 @@ SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& 
   io::write_kitti_trajectory(out / "trajectory.txt", result.trajectory);
   io::write_tum_trajectory(out / "trajectory_tum.txt", result.trajectory);
   io::write_kitti_trajectory(out / "odometry.txt", slam.odometry());
-  const PointCloud map = slam.map();
-  io::write_pcd(out / "map.pcd", map, io::PcdEncoding::BinaryCompressed);
-  io::write_ply(out / "map.ply", map);
+  result.map = slam.map();
+  io::write_pcd(out / "map.pcd", result.map, io::PcdEncoding::BinaryCompressed);
+  io::write_ply(out / "map.ply", result.map);
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
   result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.root());

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
@@ -20,6 +21,7 @@ struct SlamRunOptions {
 
 struct SlamRunResult {
   Trajectory trajectory;   ///< corrected, one pose per frame
+  PointCloud map;          ///< rebuilt from the corrected keyframes, in the frame of the first scan
   nlohmann::json summary;  ///< what summary.json holds
 };
 

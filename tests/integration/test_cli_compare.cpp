@@ -87,8 +87,9 @@ LoopCheck check_loops(const fs::path& dir, const Trajectory& gt, const std::vect
 TEST(CliCompare, ThreeModesOnTheShortVineyardRoute) {
   const auto root = test::scratch_dir("cli_compare");
   const auto seq = root / "seq";
-  ASSERT_EQ(test::run_command(test::arbor_binary() +
-                              " simulate --scene vineyard --route short --no-world --out " + seq.string())
+  // With world.ply, which compare scores each map against.
+  ASSERT_EQ(test::run_command(test::arbor_binary() + " simulate --scene vineyard --route short --out " +
+                              seq.string())
                 .exit_code,
             0);
   const auto out = root / "out";
@@ -121,6 +122,11 @@ TEST(CliCompare, ThreeModesOnTheShortVineyardRoute) {
     // Measured: 5.2-5.5 cm in every mode; the short route drifts too little for loops to matter
     // much, so this only guards against a loop that wrecks the trajectory.
     EXPECT_LT(row["rmse_m"].get<double>(), 0.15) << mode;
+    // Measured: 0.25 m in every mode, mostly the spacing of the world sample and the map's voxels.
+    ASSERT_TRUE(row["map_error_m"].is_object()) << mode;
+    EXPECT_GT(row["map_error_m"]["mean"].get<double>(), 0.0);
+    EXPECT_LT(row["map_error_m"]["mean"].get<double>(), 0.5) << mode;
+    EXPECT_GT(row["map_error_m"]["points"].get<std::size_t>(), 10000u);
     const backend::PoseGraph graph = io::read_g2o(dir / "graph.g2o");
     EXPECT_EQ(graph.size(), row["summary"]["keyframes"].get<std::size_t>()) << mode;
     const LoopCheck loops = check_loops(dir, gt, times);

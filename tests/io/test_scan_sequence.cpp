@@ -173,6 +173,26 @@ TEST(ScanSequence, PcdDirectoryWithTimesInside) {
   EXPECT_DOUBLE_EQ(scan.stamp_s, 100.75);
 }
 
+// What `arbor simulate --format pcd|both` writes: pcd/ and/or velodyne/ beside times.txt. The PCD
+// scans carry ring and per-point times (for deskewing), so they are preferred.
+TEST(ScanSequence, SimulatorLayoutPrefersPcdOverVelodyne) {
+  const fs::path dir = arbor::test::scratch_dir("scan_sequence_sim");
+  fs::create_directories(dir / "pcd");
+  fs::create_directories(dir / "velodyne");
+  for (int n : {0, 1}) {
+    arbor::io::write_point_cloud(dir / "pcd" / (std::to_string(n) + ".pcd"), tagged_cloud(n + 20));
+    arbor::io::write_point_cloud(dir / "velodyne" / (std::to_string(n) + ".bin"), tagged_cloud(n + 40));
+  }
+  arbor::test::write_text(dir / "times.txt", "0\n0.1\n");
+  const ScanSequence both(dir);
+  ASSERT_EQ(both.size(), 2u);
+  EXPECT_EQ(both.path(1).extension(), ".pcd");
+  EXPECT_EQ(both.read(1).points[0].x(), 21.0f);
+  fs::remove_all(dir / "pcd");
+  const ScanSequence bin_only(dir);
+  EXPECT_EQ(bin_only.read(1).points[0].x(), 41.0f);
+}
+
 TEST(ScanSequence, BadTimesFileNamesItAndTheProblem) {
   const fs::path dir = arbor::test::scratch_dir("scan_sequence_times");
   for (int n : {1, 2, 3}) arbor::io::write_point_cloud(dir / (std::to_string(n) + ".ply"), tagged_cloud(n));

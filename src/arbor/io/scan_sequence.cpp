@@ -70,9 +70,15 @@ ScanSequence::ScanSequence(const fs::path& dir) : root_(dir) {
   if (!fs::is_directory(dir, ec)) {
     throw FileError(dir, "", fs::exists(dir, ec) ? "is not a directory" : "does not exist");
   }
-  // KITTI keeps the scans in velodyne/ and times.txt one level up; a plain directory holds both.
-  const fs::path kitti_scans = dir / "velodyne";
-  const fs::path scan_dir = fs::is_directory(kitti_scans, ec) ? kitti_scans : dir;
+  // KITTI keeps the scans in velodyne/ and times.txt one level up; `arbor simulate --format pcd`
+  // writes pcd/ (with ring and per-point time fields, which KITTI's .bin cannot carry, so pcd/ wins
+  // when both are there); a plain directory holds both scans and times.txt.
+  fs::path scan_dir = dir;
+  for (const char* sub : {"pcd", "velodyne"})
+    if (fs::is_directory(dir / sub, ec)) {
+      scan_dir = dir / sub;
+      break;
+    }
   paths_ = list_scans(scan_dir, dir);
   const fs::path times_file = dir / "times.txt";
   if (fs::exists(times_file, ec)) {

@@ -1,7 +1,8 @@
 #pragma once
-// A directory of LiDAR scans read one at a time: either a KITTI sequence directory (velodyne/*.bin,
-// optional times.txt beside velodyne/) or a plain directory of .bin, .pcd or .ply scans (optional
-// times.txt inside it). Scans are ordered by natural sort of their file names.
+// A directory of LiDAR scans read one at a time: a KITTI sequence directory (velodyne/*.bin,
+// optional times.txt beside velodyne/), a simulator recording (pcd/*.pcd, preferred over its
+// velodyne/ when both exist, times.txt beside), or a plain directory of .bin, .pcd or .ply scans
+// (optional times.txt inside it). Scans are ordered by natural sort of their file names.
 #include <cstddef>
 #include <filesystem>
 #include <vector>
