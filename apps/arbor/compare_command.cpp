@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "arbor/eval/association.hpp"
 #include "arbor/eval/evaluate.hpp"
 #include "arbor/eval/map_error.hpp"
 #include "arbor/io/error.hpp"
@@ -102,14 +103,37 @@ std::string markdown_table(const std::string& scene, const std::vector<Row>& row
   return s;
 }
 
+/// The scans to be run must be scorable: at least 3 of their stamps within 10 ms of a ground-truth
+/// pose (what evaluate() pairs), the first one among them (the map's anchor). Checked before any
+/// mode runs.
+void check_stamps_overlap(const CompareOptions& o, const io::ScanSequence& seq, const Trajectory& gt) {
+  const std::size_t frames = o.max_frames > 0 ? std::min(o.max_frames, seq.size()) : seq.size();
+  Trajectory scans;
+  for (std::size_t i = 0; i < frames; ++i) {
+    scans.stamps_s.push_back(seq.stamp_s(i));
+    scans.poses.push_back(Eigen::Isometry3d::Identity());
+  }
+  const auto pairs = eval::associate_trajectories(gt, scans);
+  if (pairs.size() < 3)
+    throw io::ConfigError(
+        "--gt", o.gt,
+        fmt::format("only {} of the {} scans to run have a ground-truth pose within 10 ms (3 "
+                    "needed): another time base, or the wrong --gt-times?",
+                    pairs.size(), frames));
+  bool first_found = false;
+  for (const auto& p : pairs) first_found = first_found || p.second == 0;
+  if (!first_found)
+    throw io::ConfigError("--gt", o.gt, "has no pose at the first scan's time, which anchors the maps");
+}
+
 /// The run's map placed in the ground truth's frame by the ground-truth pose of the first scan (the
 /// map's frame), against the world sample.
 eval::MapError map_error(const SlamRunResult& r, const Trajectory& gt,
                          const std::vector<Eigen::Vector3f>& world) {
+  // The ground-truth pose paired with the first scan (check_stamps_overlap made sure there is one).
   std::size_t first = 0;
-  const double t0 = r.trajectory.stamps_s.empty() ? 0.0 : r.trajectory.stamps_s.front();
-  for (std::size_t i = 1; i < gt.size(); ++i)
-    if (std::abs(gt.stamps_s[i] - t0) < std::abs(gt.stamps_s[first] - t0)) first = i;
+  for (const auto& p : eval::associate_trajectories(gt, r.trajectory))
+    if (p.second == 0) first = p.first;
   const Eigen::Isometry3f T = gt.poses.at(first).cast<float>();
   std::vector<Eigen::Vector3f> placed;
   placed.reserve(r.map.size());
@@ -124,15 +148,20 @@ int run_compare(const CompareOptions& o) {
   const Trajectory gt = read_ground_truth(o, seq);
   frontend::LidarFrontendConfig front;
   if (!o.config_file.empty()) front = io::read_frontend_config(o.config_file);
-  if (o.config_file.empty() || o.sensor_given) front.sensor = frontend::sensor_preset(o.sensor);
-  const std::string scene =
-      o.scene.empty() ? fs::path(o.input).lexically_normal().filename().string() : o.scene;
+  if (o.config_file.empty() || o.sensor_given) front.sensor = sensor_from_flag(o.sensor);
+  check_output_dir("--out", o.out);
+  check_stamps_overlap(o, seq, gt);
+  fs::path input_dir = fs::absolute(o.input).lexically_normal();
+  if (input_dir.filename().empty()) input_dir = input_dir.parent_path();  // a trailing slash
+  const std::string scene = o.scene.empty() ? input_dir.filename().string() : o.scene;
   const fs::path out = o.out;
   fs::path world_file = o.world;
   if (world_file.empty() && fs::exists(fs::path(o.input) / "world.ply"))
     world_file = fs::path(o.input) / "world.ply";
   std::vector<Eigen::Vector3f> world;
   if (!world_file.empty()) world = io::read_ply(world_file).points;
+  if (!world_file.empty() && world.empty())
+    throw io::FormatError(world_file, "", "has no points to score maps against");
 
   std::vector<Row> rows;
   nlohmann::json json_rows = nlohmann::json::array();

@@ -3,27 +3,12 @@
 #include <fstream>
 #include <system_error>
 
-#include "arbor/io/error.hpp"
+#include "arbor/io/atomic_file.hpp"
 
 namespace arbor::cli {
 
 void write_text_file(const std::filesystem::path& file, const std::string& text) {
-  std::filesystem::path tmp = file;
-  tmp += ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw io::FileError(file, "", "cannot open for writing");
-    out << text;
-    if (!out) {
-      out.close();
-      std::error_code ignored;
-      std::filesystem::remove(tmp, ignored);
-      throw io::FileError(file, "", "write failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) throw io::FileError(file, "", "cannot rename from " + tmp.string() + ": " + ec.message());
+  io::write_file_atomically(file, text);
 }
 
 void write_json_file(const std::filesystem::path& file, const nlohmann::json& value) {

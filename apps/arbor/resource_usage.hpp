@@ -3,6 +3,9 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
+#include <string>
 
 namespace arbor::cli {
 
@@ -14,11 +17,22 @@ inline double process_cpu_s() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-/// Peak resident memory of this process, MiB.
+/// Peak resident memory of this process since the start or the last reset_peak_memory(), MiB:
+/// Linux's VmHWM, or getrusage's (whole-process) maximum where /proc is not readable.
 inline double peak_memory_mib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::strtod(line.c_str() + 6, nullptr) / 1024.0;  // in kB
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+/// Restarts the peak (Linux: writing 5 to /proc/self/clear_refs resets VmHWM), so that `arbor
+/// compare` reports each mode's own; a no-op where that is not possible.
+inline void reset_peak_memory() {
+  std::ofstream clear("/proc/self/clear_refs");
+  clear << "5";
 }
 
 /// Measures CPU rate over an interval: 100 % = one core busy the whole time (as `top` shows it).

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <string>
 
+#include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
@@ -29,7 +31,10 @@ struct RunOptions {
 pipeline::SlamConfig slam_config(const RunOptions& o) {
   pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(o.mode);
   if (!o.config_file.empty()) config.frontend = io::read_frontend_config(o.config_file);
-  if (o.config_file.empty() || o.sensor_given) config.frontend.sensor = frontend::sensor_preset(o.sensor);
+  if (o.config_file.empty() || o.sensor_given) config.frontend.sensor = sensor_from_flag(o.sensor);
+  if (!(std::isfinite(o.map_voxel_m) && o.map_voxel_m > 0.0))
+    throw io::ConfigError("--map-voxel", "",
+                          fmt::format("must be a finite size > 0 m, got {}", o.map_voxel_m));
   if (!o.loop.empty()) config.detector = pipeline::parse_loop_detector(o.loop);
   if (!o.verify.empty()) config.verifier = pipeline::parse_loop_verifier(o.verify);
   config.map_leaf_m = o.map_voxel_m;
@@ -39,6 +44,7 @@ pipeline::SlamConfig slam_config(const RunOptions& o) {
 }
 
 int run_command(const RunOptions& o) {
+  check_output_dir("--out", o.out);
   const io::ScanSequence seq(o.input);
   const pipeline::SlamConfig config = slam_config(o);
   SlamRunOptions run;

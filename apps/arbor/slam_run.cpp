@@ -54,18 +54,24 @@ struct FrameStats {
   }
 };
 
+// One row per proposal; the registration's columns stay empty when it did not run (gated).
 std::string loops_csv(const std::vector<pipeline::LoopRecord>& loops) {
   std::string s =
       "query,match,query_stamp_s,match_stamp_s,distance,gated,registered,fitness,alternative_fitness,"
-      "accepted,x,y,"
-      "z,yaw_deg,registration_ms\n";
+      "accepted,x,"
+      "y,z,yaw_deg,registration_ms\n";
   for (const auto& l : loops) {
+    s += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{},", l.query, l.match, l.query_stamp_s, l.match_stamp_s,
+                     l.distance, l.gated ? 1 : 0, l.registered ? 1 : 0);
+    if (!l.registered) {
+      s += ",,0,,,,,\n";
+      continue;
+    }
     const Eigen::Vector3d t = l.T_match_query.translation();
     const double yaw = std::atan2(l.T_match_query.linear()(1, 0), l.T_match_query.linear()(0, 0));
-    s += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{},{:.6g},{:.6g},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f}\n",
-                     l.query, l.match, l.query_stamp_s, l.match_stamp_s, l.distance, l.gated ? 1 : 0,
-                     l.registered ? 1 : 0, l.fitness, l.alternative_fitness, l.accepted ? 1 : 0, t.x(), t.y(),
-                     t.z(), yaw * 180.0 / M_PI, l.registration_ms);
+    s +=
+        fmt::format("{:.6g},{:.6g},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f}\n", l.fitness, l.alternative_fitness,
+                    l.accepted ? 1 : 0, t.x(), t.y(), t.z(), yaw * 180.0 / M_PI, l.registration_ms);
   }
   return s;
 }
@@ -124,10 +130,26 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
 
 }  // namespace
 
+void check_output_dir(const std::string& flag, const fs::path& dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw io::ConfigError(flag, "", dir.string() + " exists and is not a directory");
+}
+
+frontend::SensorConfig sensor_from_flag(const std::string& name) {
+  try {
+    return frontend::sensor_preset(name);
+  } catch (const std::invalid_argument& e) {
+    throw io::ConfigError("--sensor", "", e.what());
+  }
+}
+
 SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config, const fs::path& out,
                        const SlamRunOptions& o) {
-  fs::create_directories(out);
-  io::write_frontend_config(out / "config.yaml", config.frontend);
+  std::error_code failed;
+  fs::create_directories(out, failed);
+  if (failed) throw io::FileError(out, "", "cannot create the output directory: " + failed.message());
+  reset_peak_memory();
   pipeline::Slam slam(config);
   FrameStats stats;
   const std::size_t frames = o.max_frames > 0 ? std::min(o.max_frames, seq.size()) : seq.size();
@@ -156,6 +178,7 @@ SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& 
   io::write_ply(out / "map.ply", result.map);
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
+  io::write_frontend_config(out / "config.yaml", config.frontend);
   result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.root());
   write_json_file(out / "summary.json", result.summary);
   return result;

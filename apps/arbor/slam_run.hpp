@@ -8,6 +8,7 @@
 
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
+#include "arbor/frontend/sensor_config.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
@@ -24,6 +25,13 @@ struct SlamRunResult {
   PointCloud map;          ///< rebuilt from the corrected keyframes, in the frame of the first scan
   nlohmann::json summary;  ///< what summary.json holds
 };
+
+/// Throws io::ConfigError naming `flag` when `dir` exists and is not a directory (checked before a
+/// run starts, so that a bad --out costs nothing).
+void check_output_dir(const std::string& flag, const std::filesystem::path& dir);
+
+/// The front end's sensor preset named by --sensor; io::ConfigError for an unknown one.
+frontend::SensorConfig sensor_from_flag(const std::string& name);
 
 /// Runs the pipeline over `seq` and writes into `out` (created): trajectory.txt / trajectory_tum.txt
 /// (corrected), odometry.txt (the front end alone), map.pcd / map.ply, graph.g2o, loops.csv,

@@ -90,7 +90,7 @@ mapping:                      # scan-to-map, 6-DoF LM against the local map of k
   step_tolerance_rad: 0.00001 # converged when every angle increment is below this, rad
   step_tolerance_m: 0.0001    # ... and every translation increment below this, m
   scan_edge_leaf_m: 0.2       # voxel leaf of the scan's less-sharp points, m
-  scan_surf_leaf_m: 0.5       # voxel leaf of the scan's less-flat points, m
+  scan_surf_leaf_m: 0.3       # voxel leaf of the scan's less-flat points, m
   min_features: 100           # fewer scan points or matches: keep the prediction, warn
   keyframe_distance_m: 1      # a new keyframe after moving this far, m ...
   keyframe_angle_rad: 0.2     # ... or turning this much, rad
@@ -126,4 +126,4 @@ mapping:                      # scan-to-map, 6-DoF LM against the local map of k
     radius_m: 50              # keyframes within this of the newest one, m
     max_keyframes: 50         # ... and at most this many, newest first
     edge_leaf_m: 0.2          # voxel leaf of the map's edge points, m
-    surf_leaf_m: 0.4          # voxel leaf of the map's surf points, m
+    surf_leaf_m: 0.3          # voxel leaf of the map's surf points, m

@@ -98,15 +98,15 @@ RunErrors run_kitti(const std::string& sequence, const std::string& poses_file) 
 
 TEST(LidarFrontend, Kitti05FirstTenFramesMatchTheGroundTruth) {
   const RunErrors e = run_kitti("05", "05.txt");
-  // Measured: 8-11 mm, 0.02 deg, 0.9 % (the GT itself agrees with the scans to about 1 %).
+  // Measured: 9.9 mm, 0.018 deg, 0.89 % (the GT itself agrees with the scans to about 1 %).
   EXPECT_LT(e.median_rpe_m, 0.02);
   EXPECT_LT(e.median_rpe_deg, 0.06);
   EXPECT_LT(e.drift_percent, 1.5);
 }
 
 // Sequence 00 against SemanticKITTI's poses (the official GT is wrong for these frames), 07 by its
-// absolute end-point error (it travels 1.09 m). Measured: 00 7.7 mm, 0.048 deg, 0.59 %; 07 3.6 mm,
-// 0.015 deg, end point 31 mm.
+// absolute end-point error (it travels 1.09 m). Measured: 00 7.0 mm, 0.046 deg, 0.65 %; 07 4.5 mm,
+// 0.007 deg, end point 32.5 mm.
 TEST(LidarFrontend, Kitti00And07FirstTenFrames) {
   const RunErrors e00 = run_kitti("00", "00_semantickitti.txt");
   EXPECT_LT(e00.median_rpe_m, 0.03);
@@ -163,11 +163,11 @@ TEST(LidarFrontend, SimulatedVineyardShortRouteDriftsLittle) {
       sum.deskew_ms / kScans, sum.projection_ms / kScans, sum.ground_ms / kScans,
       sum.segmentation_ms / kScans, sum.features_ms / kScans, sum.odometry_ms / kScans,
       sum.mapping_ms / kScans);
-  // Measured: 0.69 % of 7.6 m, median RPE 21 mm / 0.44 deg (the per-frame rotation error is the
+  // Measured: 0.66 % of 7.6 m, median RPE 17 mm / 0.43 deg (the per-frame rotation error is the
   // chassis vibration inside a sweep, which a constant-velocity deskew cannot model; deskewing with
   // the simulator's exact motion gives 13 mm / 0.04 deg and 0.66 %).
   EXPECT_LT(e.drift_percent, 1.5);
-  EXPECT_LT(ape_rmse_m, 0.1);  // measured 37.8 mm
+  EXPECT_LT(ape_rmse_m, 0.1);  // measured 38.6 mm
   EXPECT_LT(e.median_rpe_m, 0.04);
   EXPECT_LT(e.median_rpe_deg, 0.8);
   EXPECT_LE(warnings, kScans / 10);

@@ -18,6 +18,7 @@
 #include "arbor/backend/pose_graph.hpp"
 #include "arbor/io/g2o.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "cli_expect.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -146,6 +147,20 @@ TEST(CliCompare, ThreeModesOnTheShortVineyardRoute) {
   }
 }
 
+TEST(CliCompare, SceneNameFromADirectoryWithATrailingSlash) {
+  const auto root = test::scratch_dir("cli_compare_scene");
+  const auto seq = root / "vineyard_seq";
+  ASSERT_EQ(test::run_command(test::arbor_binary() +
+                              " simulate --route short --duration 1 --no-world --out " + seq.string())
+                .exit_code,
+            0);
+  const auto r =
+      test::run_command(test::arbor_binary() + " compare " + seq.string() + "/ --gt " +
+                        (seq / "poses.txt").string() + " --modes loam --out " + (root / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("| vineyard_seq | loam |"), std::string::npos) << r.out;
+}
+
 TEST(CliCompare, BadInputIsOneLineAndRunsNothing) {
   const auto root = test::scratch_dir("cli_compare_bad");
   const auto seq = root / "seq";
@@ -154,6 +169,14 @@ TEST(CliCompare, BadInputIsOneLineAndRunsNothing) {
                 .exit_code,
             0);
   const auto out = root / "out";
+  // The ground truth 1000 s later than the scans, as TUM.
+  std::string late;
+  const Trajectory gt = io::read_kitti_trajectory(seq / "poses.txt");
+  for (std::size_t i = 0; i < gt.size(); ++i) late += std::to_string(1000.0 + 0.1 * i) + " 0 0 0 0 0 0 1\n";
+  test::write_text(root / "late.txt", late);
+  test::write_text(root / "empty.ply",
+                   "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty "
+                   "float z\nend_header\n");
   const std::string base = test::arbor_binary() + " compare " + seq.string() + " --out " + out.string();
   const struct {
     std::string args, expected;
@@ -161,14 +184,11 @@ TEST(CliCompare, BadInputIsOneLineAndRunsNothing) {
       {" --gt " + (root / "missing.txt").string(), "missing.txt"},
       {" --gt " + (seq / "poses.txt").string() + " --modes loam,slam", "slam"},
       {" --gt " + (seq / "poses.txt").string() + " --modes loam,loam", "twice"},
+      {" --gt " + (seq / "poses.txt").string() + " --max-frames 2", "3 needed"},
+      {" --gt " + (root / "late.txt").string(), "3 needed"},  // stamps in another time base
+      {" --gt " + (seq / "poses.txt").string() + " --world " + (root / "empty.ply").string(), "no points"},
   };
-  for (const auto& c : cases) {
-    const auto r = test::run_command(base + c.args);
-    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
-    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_FALSE(fs::exists(out)) << c.args;
-  }
+  for (const auto& c : cases) test::expect_bad_input(base + c.args, c.expected, out);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "arbor/io/trajectory_io.hpp"
+#include "cli_expect.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -219,13 +220,7 @@ TEST(CliLoops, BadInputIsOneLineNamingTheFileOrFlagAndWritesNothing) {
       {gt + scans + " --candidates 0", "--candidates"},
       {gt + scans + " --verify gicp", "--verify"},
   };
-  for (const auto& c : cases) {
-    const auto r = test::run_command(c.command);
-    EXPECT_EQ(r.exit_code, 2) << c.command << "\n" << r.err;
-    EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_FALSE(fs::exists(out)) << c.command;
-  }
+  for (const auto& c : cases) test::expect_bad_input(c.command, c.expected, out);
 }
 
 }  // namespace

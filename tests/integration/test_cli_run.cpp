@@ -2,12 +2,15 @@
 // trajectory scored by `arbor eval` against the official ground truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/ply.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "cli_expect.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -56,6 +59,25 @@ TEST(CliRun, RejectsADirectoryWithoutScans) {
       test::run_command(test::arbor_binary() + " run " + dir.string() + " --out " + (dir / "o").string());
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find(dir.filename().string()), std::string::npos) << r.err;
+}
+
+// Bad flags and paths: one line naming the flag, exit 2, nothing written, before any scan is read.
+TEST(CliRun, BadFlagsAreOneLineAndWriteNothing) {
+  const auto root = test::scratch_dir("cli_run_flags");
+  const auto seq = test::data_dir() / "kitti/sequences/05";
+  const auto out = root / "out";
+  test::write_text(root / "a_file", "not a directory\n");
+  const std::string base = test::arbor_binary() + " run " + seq.string();
+  const struct {
+    std::string args, expected;
+  } cases[] = {
+      {" --out " + out.string() + " --sensor hdl-99", "--sensor"},
+      {" --out " + out.string() + " --map-voxel nan", "--map-voxel"},
+      {" --out " + (root / "a_file").string(), "--out"},
+      {" --out " + out.string() + " --mode slam", "--mode"},
+      {" --out " + out.string() + " --loop orb", "--loop"},
+  };
+  for (const auto& c : cases) test::expect_bad_input(base + c.args, c.expected, out);
 }
 
 }  // namespace

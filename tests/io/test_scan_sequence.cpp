@@ -207,6 +207,10 @@ TEST(ScanSequence, BadTimesFileNamesItAndTheProblem) {
   expect_contains(message, "line 2:");
   arbor::test::write_text(dir / "times.txt", "0.0\n\n0.1\n0.2\n");
   expect_contains(sequence_error<FormatError>(dir), "line 2:");
+  arbor::test::write_text(dir / "times.txt", "0.0\n0.2\n0.1\n");  // time running backwards
+  message = sequence_error<FormatError>(dir);
+  expect_contains(message, "line 3:");
+  expect_contains(message, "before the previous one");
 }
 
 TEST(ScanSequence, EmptyMissingAndMixedDirectories) {

@@ -75,14 +75,14 @@ LidarFrontend& LidarFrontend::operator=(LidarFrontend&&) noexcept = default;
 
 void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
   Stopwatch sw;
-  PointCloud cloud;
   const PointCloud* input = &scan;
-  if (config_.deskew && scan.has_time() && scans_ > 0) {
+  last_deskewed_ = config_.deskew && scan.has_time() && scans_ > 0;
+  if (last_deskewed_) {
     // Constant velocity over the sweep: the motion of one scan period at the last increment's rate.
     Eigen::Isometry3d sweep = sweep_motion();
     if (config_.deskew_planar_only) sweep = planar_part(sweep);
-    cloud = deskew(scan, sweep, config_.sensor.scan_period_s());
-    input = &cloud;
+    deskewed_ = deskew(scan, sweep, config_.sensor.scan_period_s());
+    input = &deskewed_;
   }
   out.timings.deskew_ms = sw.lap_ms();
   projector_->project(*input, projection_);

@@ -91,6 +91,9 @@ class LidarFrontend {
   FrontendResult process(const PointCloud& scan);
 
   const LidarFrontendConfig& config() const { return config_; }
+  /// The last scan as the front end registered it: deskewed to its stamp when it was deskewed
+  /// (per-point times and deskew on), else the scan given to process(). Valid until the next call.
+  const PointCloud& last_scan(const PointCloud& given) const { return last_deskewed_ ? deskewed_ : given; }
   const ScanToMapMapping& mapping() const { return mapping_; }
   std::size_t scans_processed() const { return scans_; }
 
@@ -113,6 +116,8 @@ class LidarFrontend {
   ScanToScanOdometry odometry_;
   ScanToMapMapping mapping_;
   std::size_t scans_ = 0;
+  PointCloud deskewed_;  ///< the last scan, deskewed (when last_deskewed_)
+  bool last_deskewed_ = false;
   double last_stamp_s_ = 0.0;
   FeatureSet prev_features_;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();

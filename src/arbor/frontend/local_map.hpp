@@ -20,7 +20,7 @@ struct LocalMapConfig {
   double radius_m = 50.0;    ///< keyframes within this of the newest one (LeGO-LOAM: 50 m)
   int max_keyframes = 50;    ///< and at most this many, newest first (LeGO-LOAM: 50 when no loop closure)
   double edge_leaf_m = 0.2;  ///< voxel leaf of the map's edge set (LeGO-LOAM: 0.2 m)
-  double surf_leaf_m = 0.4;  ///< voxel leaf of the map's surf set (LeGO-LOAM: 0.4 m)
+  double surf_leaf_m = 0.3;  ///< voxel leaf of the map's surf set (LeGO-LOAM: 0.4 m; see mapping.hpp)
   void validate() const;     ///< throws std::invalid_argument("local_map.<field>: ...")
 };
 

@@ -37,11 +37,12 @@ struct MappingConfig {
   double step_tolerance_rad = 1e-5;
   double step_tolerance_m = 1e-4;
   double scan_edge_leaf_m = 0.2;  ///< voxel leaf of the scan's less-sharp points (LeGO-LOAM: 0.2 m)
-  /// Voxel leaf of the scan's less-flat points (LeGO-LOAM: 0.4 m). 0.5 m cuts the scan-to-map
-  /// matches by a third at no measured cost in accuracy (KITTI 00/05/07 first ten frames: median
-  /// frame error within 1.5 mm of 0.4 m's, end points within 3 mm; vineyard short: 0.49 % drift
-  /// against 0.81 %), and mapping is the front end's dearest stage.
-  double scan_surf_leaf_m = 0.5;
+  /// Voxel leaf of the scan's less-flat points (LeGO-LOAM: 0.4 m). Along a vine row the canopy's
+  /// faces are what fixes the position along the row, and coarse voxels blur them: over the first
+  /// 120 s of the serpentine route (two seeds) the estimate fell behind the truth by 0.58 / 0.48 m
+  /// after 78 m with 0.5 m here and 0.4 m in the map, and by 0.34 / 0.34 m with 0.3 m in both, at
+  /// 6 % more time per scan.
+  double scan_surf_leaf_m = 0.3;
   /// Fewer (edge + surf) scan points than this, or fewer matched, and the scan is not registered:
   /// the prediction is kept and a warning is raised (LeGO-LOAM: 10 edges and 100 surfs).
   int min_features = 100;

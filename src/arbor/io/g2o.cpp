@@ -1,4 +1,5 @@
 #include "arbor/io/g2o.hpp"
+#include "arbor/io/atomic_file.hpp"
 
 #include <unistd.h>
 
@@ -205,28 +206,7 @@ backend::PoseGraph read_g2o(const std::filesystem::path& file) {
 
 void write_g2o(const std::filesystem::path& file, const backend::PoseGraph& graph) {
   const std::string text = g2o_text(graph);
-  // Same directory, so the rename is atomic; the process id keeps two writers apart.
-  std::filesystem::path temporary = file;
-  temporary += ".tmp-" + std::to_string(::getpid());
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw FileError(file, "", "cannot open temporary file " + temporary.string() + " for writing");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw FileError(file, "", "write to temporary file " + temporary.string() + " failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temporary, file, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
-    throw FileError(file, "",
-                    "cannot replace with temporary file " + temporary.string() + ": " + ec.message());
-  }
+  write_file_atomically(file, text);
 }
 
 }  // namespace arbor::io

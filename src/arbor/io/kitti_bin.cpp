@@ -1,5 +1,7 @@
 #include "arbor/io/kitti_bin.hpp"
 
+#include "arbor/io/atomic_file.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -82,11 +84,7 @@ void write_kitti_bin(const fs::path& file, const PointCloud& cloud) {
     for (int k = 0; k < 3; ++k) append_float_le(bytes, cloud.points[i][k]);
     append_float_le(bytes, intensity);
   }
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", "cannot open for writing");
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw FileError(file, "", "write failed");
+  write_file_atomically(file, std::string(bytes.data(), bytes.size()));
 }
 
 }  // namespace arbor::io

@@ -9,6 +9,7 @@
 #include <system_error>
 #include <vector>
 
+#include "arbor/io/atomic_file.hpp"
 #include "arbor/io/detail/binary_codec.hpp"
 #include "arbor/io/detail/text_scan.hpp"
 #include "arbor/io/error.hpp"
@@ -143,12 +144,11 @@ void write_pcd(const fs::path& file, const PointCloud& cloud, PcdEncoding encodi
   } else {
     body = compressed_body(file, fields, cloud.size());
   }
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", "cannot open for writing: " + std::generic_category().message(errno));
+  AtomicFile atomic(file);
+  std::ofstream& out = atomic.stream();
   out.write(header.data(), static_cast<std::streamsize>(header.size()));
   out.write(reinterpret_cast<const char*>(body.data()), static_cast<std::streamsize>(body.size()));
-  out.close();
-  if (!out) throw FileError(file, "", "write failed (disk full?)");
+  atomic.commit();
 }
 
 }  // namespace arbor::io

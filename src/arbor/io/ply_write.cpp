@@ -4,6 +4,7 @@
 #include <fstream>
 #include <string>
 
+#include "arbor/io/atomic_file.hpp"
 #include "arbor/io/detail/binary_codec.hpp"
 #include "arbor/io/detail/text_scan.hpp"
 #include "arbor/io/error.hpp"
@@ -75,8 +76,8 @@ class RecordWriter {
 
 void write_ply(const fs::path& file, const PointCloud& cloud, PlyEncoding encoding) {
   check_writable(file, cloud);
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", "cannot open for writing");
+  AtomicFile atomic(file);
+  std::ofstream& out = atomic.stream();
   RecordWriter writer(encoding);
   std::string& buffer = writer.buffer();
   buffer = header_text(cloud, encoding);
@@ -92,8 +93,7 @@ void write_ply(const fs::path& file, const PointCloud& cloud, PlyEncoding encodi
     }
   }
   if (cloud.empty()) out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-  out.close();
-  if (!out) throw FileError(file, "", "write failed");
+  atomic.commit();
 }
 
 }  // namespace arbor::io

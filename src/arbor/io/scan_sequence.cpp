@@ -60,6 +60,12 @@ std::vector<double> read_stamps(const fs::path& times_file, std::size_t scan_cou
                       "has " + std::to_string(stamps.size()) + " time stamps but the sequence has " +
                           std::to_string(scan_count) + " scans");
   }
+  // Every consumer (the front end first) needs time to run forwards; say where it does not.
+  for (std::size_t i = 1; i < stamps.size(); ++i)
+    if (stamps[i] < stamps[i - 1])
+      throw FormatError(times_file, at_line(i + 1),
+                        "time stamp " + std::to_string(stamps[i]) + " is before the previous one (" +
+                            std::to_string(stamps[i - 1]) + ")");
   return stamps;
 }
 

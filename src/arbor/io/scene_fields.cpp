@@ -120,8 +120,7 @@ std::string scene_config_to_yaml(const sim::SceneConfig& config) {
 }
 
 void write_scene_config(const std::filesystem::path& file, const sim::SceneConfig& config) {
-  detail::write_config_file(file, scene_config_to_yaml(config), "cannot open the scene file for writing",
-                            "cannot write the scene file");
+  detail::write_config_file(file, scene_config_to_yaml(config));
 }
 
 std::vector<std::string> scene_config_differences(const sim::SceneConfig& a, const sim::SceneConfig& b) {

@@ -113,8 +113,7 @@ std::string sensor_config_to_yaml(const frontend::SensorConfig& config) {
 }
 
 void write_sensor_config(const std::filesystem::path& file, const frontend::SensorConfig& config) {
-  detail::write_config_file(file, sensor_config_to_yaml(config), "cannot open for writing",
-                            "cannot write the sensor file");
+  detail::write_config_file(file, sensor_config_to_yaml(config));
 }
 
 std::vector<std::string> sensor_config_differences(const frontend::SensorConfig& a,

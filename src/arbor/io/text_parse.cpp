@@ -1,5 +1,7 @@
 #include "arbor/io/text_parse.hpp"
 
+#include "arbor/io/atomic_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -168,11 +170,7 @@ std::string format_fixed(double value, int decimals) {
 }
 
 void write_text_file(const std::filesystem::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", "cannot open for writing");
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw FileError(file, "", "write failed");
+  write_file_atomically(file, text);
 }
 
 }  // namespace arbor::io

@@ -1,5 +1,7 @@
 #include "arbor/io/detail/yaml_fields.hpp"
 
+#include "arbor/io/atomic_file.hpp"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -297,13 +299,8 @@ std::string keys_to_yaml(const std::vector<KeyText>& keys) {
   return out;
 }
 
-void write_config_file(const std::filesystem::path& file, const std::string& text,
-                       const std::string& open_message, const std::string& write_message) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) throw FileError(file, "", open_message);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw FileError(file, "", write_message);
+void write_config_file(const std::filesystem::path& file, const std::string& text) {
+  write_file_atomically(file, text);
 }
 
 }  // namespace arbor::io::detail

@@ -65,7 +65,9 @@ SlamFrameResult Slam::process(const PointCloud& scan) {
   out.frontend = frontend_.process(scan);
   const std::size_t frame = frames_.size();
   out.is_keyframe = out.frontend.is_keyframe || keyframes_.empty();
-  if (out.is_keyframe) add_keyframe(scan, frame, out.frontend, out);
+  // The keyframe keeps the scan as the front end registered it (deskewed when it was): its pose
+  // refers to that cloud.
+  if (out.is_keyframe) add_keyframe(frontend_.last_scan(scan), frame, out.frontend, out);
   frames_.push_back({out.frontend.stamp_s, out.frontend.T_world_lidar, keyframes_.size() - 1});
   out.T_map_lidar = correction() * out.frontend.T_world_lidar;
   return out;
@@ -190,11 +192,11 @@ std::vector<Eigen::Vector3f> Slam::submap(std::size_t centre, std::size_t first,
 void Slam::optimize_graph(SlamFrameResult& out) {
   const backend::OptimizationSummary s = backend::optimize(graph_, config_.optimizer);
   ++optimizations_;
-  dirty_ = false;
   if (!s.converged) out.frontend.warnings.push_back("pose graph: " + s.message);
 }
 
 void Slam::finish() {
+  // Once more at the end, warm-started: cheap when the last solve converged, a retry when not.
   if (!dirty_) return;
   SlamFrameResult ignored;
   optimize_graph(ignored);
@@ -228,8 +230,16 @@ Trajectory Slam::odometry() const {
 PointCloud Slam::map() const {
   PointCloud merged;
   std::size_t compacted = 0;
-  bool intensity = !keyframes_.empty();
-  for (const Keyframe& kf : keyframes_) intensity = intensity && kf.cloud.has_intensity();
+  // Intensity when every keyframe with points has it (an empty keyframe says nothing).
+  bool intensity = false;
+  for (const Keyframe& kf : keyframes_) {
+    if (kf.cloud.empty()) continue;
+    if (!kf.cloud.has_intensity()) {
+      intensity = false;
+      break;
+    }
+    intensity = true;
+  }
   for (std::size_t k = 0; k < keyframes_.size(); ++k) {
     const Eigen::Isometry3f T = graph_.node(k).pose.cast<float>();
     const PointCloud& c = keyframes_[k].cloud;

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,7 +28,9 @@ struct LoopRecord {
   double distance = 0.0;  ///< the detector's (Scan Context distance, or metres)
   bool gated = false;     ///< stopped by the drift gate, not registered
   bool registered = false;
-  double fitness = 0.0, alternative_fitness = 0.0;
+  /// The registration's scores; NaN when it did not run.
+  double fitness = std::numeric_limits<double>::quiet_NaN();
+  double alternative_fitness = std::numeric_limits<double>::quiet_NaN();
   bool accepted = false;                                            ///< added to the pose graph
   Eigen::Isometry3d T_match_query = Eigen::Isometry3d::Identity();  ///< the registration's
   double registration_ms = 0.0;
@@ -61,8 +64,8 @@ class Slam {
 
   /// One scan, in time order (the front end's contract).
   SlamFrameResult process(const PointCloud& scan);
-  /// The final optimisation, when a loop was accepted since the last one; then the trajectory and
-  /// the map below are final. Further scans may still be processed after it.
+  /// The final optimisation (warm-started) when the graph has a loop; then the trajectory and the
+  /// map below are final. Further scans may still be processed after it.
   void finish();
 
   /// Every frame processed, in the map frame: keyframes at their optimised poses, the frames
@@ -103,7 +106,7 @@ class Slam {
   std::vector<Frame> frames_;
   std::vector<LoopRecord> loops_;
   backend::PoseGraph graph_;
-  bool dirty_ = false;  ///< a loop was accepted since the last optimisation
+  bool dirty_ = false;  ///< the graph has a loop edge: finish() optimises once more
   std::size_t optimizations_ = 0;
 };
 

@@ -42,9 +42,10 @@ struct SlamConfig {
 
   registration::NdtIcpConfig ndt_icp = default_ndt_icp();
   registration::LegoIcpConfig lego_icp;
-  /// Keyframes merged into the verification clouds: NDT-ICP registers the query's last
-  /// ndt_submap_keyframes + 1 keyframes onto the match and ndt_submap_keyframes either side of it;
-  /// LeGO-LOAM the query's scan alone onto lego_submap_keyframes either side of the match.
+  /// Keyframes merged into the verification clouds: NDT-ICP registers the query and its
+  /// 2 x ndt_submap_keyframes predecessors (online there is nothing after it) onto the match and
+  /// ndt_submap_keyframes either side of it; LeGO-LOAM the query's scan alone onto
+  /// lego_submap_keyframes either side of the match.
   int ndt_submap_keyframes = 1;
   int lego_submap_keyframes = 25;
   /// Voxel leaf of the keyframe clouds kept for verification and the map, m.

@@ -168,9 +168,8 @@ std::vector<KeyText> key_texts(const std::vector<Field>& fields, Format format) 
 /// section must be consecutive (a section is not opened twice).
 std::string keys_to_yaml(const std::vector<KeyText>& keys);
 
-/// Writes a config file; `open_message` and `write_message` are the FileError messages.
-void write_config_file(const std::filesystem::path& file, const std::string& text,
-                       const std::string& open_message, const std::string& write_message);
+/// Writes a config file through a temporary file and a rename (FileError on failure).
+void write_config_file(const std::filesystem::path& file, const std::string& text);
 
 /// A sensor given as a map (a sensor file's top level at section "", or an inline map in another
 /// file at `section`), read as read_sensor_config reads a file; `default_name` names it when it has
