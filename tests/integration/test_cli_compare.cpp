@@ -120,7 +120,7 @@ TEST(CliCompare, ThreeModesOnTheShortVineyardRoute) {
     EXPECT_NEAR(row["length_m"].get<double>(), gt.length_m(), 0.1 * gt.length_m()) << mode;
     EXPECT_GT(row["time_s"].get<double>(), 0.0);
     EXPECT_GT(row["cpu_percent"].get<double>(), 0.0);
-    // Measured: 5.2-5.5 cm in every mode; the short route drifts too little for loops to matter
+    // Measured: 5.5-6.1 cm in every mode; the short route drifts too little for loops to matter
     // much, so this only guards against a loop that wrecks the trajectory.
     EXPECT_LT(row["rmse_m"].get<double>(), 0.15) << mode;
     // Measured: 0.25 m in every mode, mostly the spacing of the world sample and the map's voxels.
