@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps bench-deps configure build test demo bench format format-check clean
+.PHONY: all deps bench-deps configure build test demo bench bench-serpentine format format-check clean
 
 all: build
 
@@ -32,6 +32,11 @@ bench-deps:
 bench: bench-deps configure
 	@cmake --build $(BUILD_DIR) -j$(JOBS)
 	@bash scripts/bench.sh $(BUILD_DIR) $(DATA_DIR)
+
+# The full serpentine route in the three modes (35 min, 20 GB under BENCH_DIR).
+BENCH_DIR ?= bench-out
+bench-serpentine: build
+	@bash scripts/bench_serpentine.sh $(ARBOR) $(BENCH_DIR)
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
