@@ -16,7 +16,6 @@
 #include "arbor/eval/evaluate.hpp"
 #include "arbor/eval/map_error.hpp"
 #include "arbor/io/error.hpp"
-#include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/ply.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
@@ -146,9 +145,8 @@ int run_compare(const CompareOptions& o) {
   const std::vector<std::string> modes = parse_modes(o.modes);
   const io::ScanSequence seq(o.input);
   const Trajectory gt = read_ground_truth(o, seq);
-  frontend::LidarFrontendConfig front;
-  if (!o.config_file.empty()) front = io::read_frontend_config(o.config_file);
-  if (o.config_file.empty() || o.sensor_given) front.sensor = sensor_from_flag(o.sensor);
+  const frontend::LidarFrontendConfig front =
+      frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given);
   check_output_dir("--out", o.out);
   check_stamps_overlap(o, seq, gt);
   fs::path input_dir = fs::absolute(o.input).lexically_normal();

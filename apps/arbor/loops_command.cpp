@@ -111,11 +111,7 @@ Trajectory read_poses(const std::string& file, const io::ScanSequence& seq) {
 struct LoopsInput {
   explicit LoopsInput(const LoopsOptions& o)
       : radii_m(check_flags(o)), seq(o.scans), gt(read_poses(o.gt, seq)) {
-    if (!o.est.empty()) est = read_poses(o.est, seq);
-    for (std::size_t i = 1; i < seq.size(); ++i)
-      if (seq.stamp_s(i) < seq.stamp_s(i - 1))
-        throw io::FormatError(seq.root(), fmt::format("scan {}", i),
-                              "its time stamp is before the previous scan's");
+    if (!o.est.empty()) est = read_poses(o.est, seq);  // ScanSequence checked the stamps run forwards
   }
   std::vector<double> radii_m;
   io::ScanSequence seq;

@@ -9,7 +9,6 @@
 #include <string>
 
 #include "arbor/io/error.hpp"
-#include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 #include "commands.hpp"
@@ -30,8 +29,7 @@ struct RunOptions {
 
 pipeline::SlamConfig slam_config(const RunOptions& o) {
   pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(o.mode);
-  if (!o.config_file.empty()) config.frontend = io::read_frontend_config(o.config_file);
-  if (o.config_file.empty() || o.sensor_given) config.frontend.sensor = sensor_from_flag(o.sensor);
+  config.frontend = frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given);
   if (!(std::isfinite(o.map_voxel_m) && o.map_voxel_m > 0.0))
     throw io::ConfigError("--map-voxel", "",
                           fmt::format("must be a finite size > 0 m, got {}", o.map_voxel_m));

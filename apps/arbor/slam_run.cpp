@@ -136,12 +136,18 @@ void check_output_dir(const std::string& flag, const fs::path& dir) {
     throw io::ConfigError(flag, "", dir.string() + " exists and is not a directory");
 }
 
-frontend::SensorConfig sensor_from_flag(const std::string& name) {
-  try {
-    return frontend::sensor_preset(name);
-  } catch (const std::invalid_argument& e) {
-    throw io::ConfigError("--sensor", "", e.what());
+frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
+                                                         const std::string& sensor, bool sensor_given) {
+  frontend::LidarFrontendConfig config;
+  if (!config_file.empty()) config = io::read_frontend_config(config_file);
+  if (config_file.empty() || sensor_given) {
+    try {
+      config.sensor = frontend::sensor_preset(sensor);
+    } catch (const std::invalid_argument& e) {
+      throw io::ConfigError("--sensor", "", e.what());
+    }
   }
+  return config;
 }
 
 SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config, const fs::path& out,

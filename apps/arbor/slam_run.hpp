@@ -8,7 +8,7 @@
 
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
-#include "arbor/frontend/sensor_config.hpp"
+#include "arbor/frontend/lidar_frontend.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
@@ -30,8 +30,11 @@ struct SlamRunResult {
 /// run starts, so that a bad --out costs nothing).
 void check_output_dir(const std::string& flag, const std::filesystem::path& dir);
 
-/// The front end's sensor preset named by --sensor; io::ConfigError for an unknown one.
-frontend::SensorConfig sensor_from_flag(const std::string& name);
+/// The front end's config from --config (a YAML file; empty: the defaults) and --sensor (a preset
+/// name; it overrides the file's sensor when given on the command line, and is the sensor when
+/// there is no file). io::ConfigError for an unknown preset.
+frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
+                                                         const std::string& sensor, bool sensor_given);
 
 /// Runs the pipeline over `seq` and writes into `out` (created): trajectory.txt / trajectory_tum.txt
 /// (corrected), odometry.txt (the front end alone), map.pcd / map.ply, graph.g2o, loops.csv,
