@@ -20,6 +20,13 @@ packages=(
   libgtest-dev libgmock-dev
   libbenchmark-dev
   libpng-dev           # top-view pictures (sim)
+  # ROS1 (Debian's Noetic-era packages): bag input, the node under ros/ and its integration test
+  librosbag-dev libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
+  libvisualization-msgs-dev libtf2-ros-dev libstd-srvs-dev libroslz4-dev
+  ros-sensor-msgs ros-nav-msgs ros-geometry-msgs ros-visualization-msgs ros-std-srvs ros-tf2-msgs
+  python3-roslaunch rosout python3-rosbag python3-rosservice python3-rostopic
+  libjs-three          # three.js for the report's 3D map viewer (inlined into the HTML page)
+  chromium             # headless browser test of the report
 )
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libpcl-dev)  # the PCL peer in bench_registration only, never in the library

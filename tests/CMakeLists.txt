@@ -13,6 +13,7 @@ arbor_test(backend DEPS arbor::backend arbor::io)
 arbor_test(registration DEPS arbor::registration arbor::io arbor::sim arbor::frontend TBB::tbb)
 arbor_test(pipeline DEPS arbor::pipeline arbor::sim)
 arbor_test(integration DEPS arbor::io arbor::eval arbor::sim nlohmann_json::nlohmann_json)
+arbor_test(report DEPS arbor_report arbor::io nlohmann_json::nlohmann_json)
 
 # The house style is checked by the test suite itself, so CI (which runs `make test`) enforces it.
 find_program(CLANG_FORMAT_PROGRAM clang-format)

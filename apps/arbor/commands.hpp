@@ -24,5 +24,7 @@ Runner register_run(CLI::App& app);
 Runner register_loops(CLI::App& app);
 /// `arbor compare`: the paper's Table 1, every mode on one recording against ground truth.
 Runner register_compare(CLI::App& app);
+/// `arbor report`: the HTML report of a run or compare directory.
+Runner register_report(CLI::App& app);
 
 }  // namespace arbor::cli

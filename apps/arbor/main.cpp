@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add(arbor::cli::register_run(app));
   add(arbor::cli::register_loops(app));
   add(arbor::cli::register_compare(app));
+  add(arbor::cli::register_report(app));
 
   try {
     app.parse(argc, argv);
