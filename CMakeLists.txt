@@ -42,6 +42,7 @@ find_package(PNG REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+include(cmake/ArborRos.cmake)  # optional ROS1: ARBOR_WITH_ROS -> ARBOR_HAVE_ROS
 
 # Test data lives beside the repository (../shared/data); ARBOR_DATA_DIR in the environment overrides it.
 set(ARBOR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Shared test data")
@@ -49,6 +50,9 @@ set(ARBOR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Shar
 include(cmake/ArborModule.cmake)
 add_subdirectory(src/arbor)
 add_subdirectory(apps/arbor)
+if(ARBOR_HAVE_ROS)
+  target_link_libraries(arbor PRIVATE arbor::ros)  # bag input for run/compare/info/simulate
+endif()
 
 if(ARBOR_BUILD_TESTS)
   enable_testing()
@@ -59,4 +63,9 @@ endif()
 if(ARBOR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+# The ROS1 node (optional): links arbor::ros and arbor_ros_node_deps.
+if(ARBOR_HAVE_ROS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt)
+  add_subdirectory(ros)
 endif()

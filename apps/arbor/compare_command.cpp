@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -17,11 +18,12 @@
 #include "arbor/eval/map_error.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/ply.hpp"
-#include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 #include "commands.hpp"
 #include "json_file.hpp"
+#include "report/report.hpp"
+#include "scan_input.hpp"
 #include "slam_run.hpp"
 
 namespace arbor::cli {
@@ -30,8 +32,9 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareOptions {
-  std::string input, gt, gt_times, out, modes = "loam,lego,sc-ndt-icp", sensor = "os1-64", config_file;
-  std::string scene;  ///< the table's Scene column; default: the input folder's name
+  std::string input, topic, gt, gt_times, out, modes = "loam,lego,sc-ndt-icp", sensor = "os1-64", config_file;
+  bool report = false;
+  std::string scene;  ///< the table's Scene column; default: the recording folder's name
   std::string world;  ///< a dense sample of the true surfaces; default: INPUT/world.ply when present
   bool sensor_given = false;
   std::size_t max_frames = 0;
@@ -63,17 +66,17 @@ std::vector<std::string> parse_modes(const std::string& text) {
 
 /// The ground truth with one stamp per pose: TUM files carry theirs, KITTI files take --gt-times or
 /// the recording's times.txt.
-Trajectory read_ground_truth(const CompareOptions& o, const io::ScanSequence& seq) {
+Trajectory read_ground_truth(const CompareOptions& o, const io::ScanSource& seq) {
   if (io::detect_trajectory_format(o.gt) == io::TrajectoryFormat::Tum) return io::read_tum_trajectory(o.gt);
   if (!o.gt_times.empty()) return io::read_kitti_trajectory(o.gt, fs::path(o.gt_times));
   Trajectory gt = io::read_kitti_trajectory(o.gt);
   if (!seq.has_times())
     throw io::ConfigError(
         "--gt-times", "",
-        "the KITTI ground truth has no stamps and " + seq.root().string() + " no times.txt: give --gt-times");
+        "the KITTI ground truth has no stamps and " + seq.name() + " no times.txt: give --gt-times");
   if (gt.size() != seq.size())
-    throw io::FormatError(
-        o.gt, "", fmt::format("{} poses for {} scans in {}", gt.size(), seq.size(), seq.root().string()));
+    throw io::FormatError(o.gt, "",
+                          fmt::format("{} poses for {} scans in {}", gt.size(), seq.size(), seq.name()));
   gt.stamps_s.clear();
   for (std::size_t i = 0; i < seq.size(); ++i) gt.stamps_s.push_back(seq.stamp_s(i));
   return gt;
@@ -105,7 +108,7 @@ std::string markdown_table(const std::string& scene, const std::vector<Row>& row
 /// The scans to be run must be scorable: at least 3 of their stamps within 10 ms of a ground-truth
 /// pose (what evaluate() pairs), the first one among them (the map's anchor). Checked before any
 /// mode runs.
-void check_stamps_overlap(const CompareOptions& o, const io::ScanSequence& seq, const Trajectory& gt) {
+void check_stamps_overlap(const CompareOptions& o, const io::ScanSource& seq, const Trajectory& gt) {
   const std::size_t frames = o.max_frames > 0 ? std::min(o.max_frames, seq.size()) : seq.size();
   Trajectory scans;
   for (std::size_t i = 0; i < frames; ++i) {
@@ -143,19 +146,20 @@ eval::MapError map_error(const SlamRunResult& r, const Trajectory& gt,
 int run_compare(const CompareOptions& o) {
   // Everything is read and checked before the first mode runs.
   const std::vector<std::string> modes = parse_modes(o.modes);
-  const io::ScanSequence seq(o.input);
+  const std::unique_ptr<io::ScanSource> scans = open_scan_input(o.input, o.topic);
+  const io::ScanSource& seq = *scans;
   const Trajectory gt = read_ground_truth(o, seq);
   const frontend::LidarFrontendConfig front =
       frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given);
   check_output_dir("--out", o.out);
   check_stamps_overlap(o, seq, gt);
-  fs::path input_dir = fs::absolute(o.input).lexically_normal();
+  fs::path input_dir = fs::absolute(recording_dir(o.input)).lexically_normal();
   if (input_dir.filename().empty()) input_dir = input_dir.parent_path();  // a trailing slash
   const std::string scene = o.scene.empty() ? input_dir.filename().string() : o.scene;
   const fs::path out = o.out;
   fs::path world_file = o.world;
-  if (world_file.empty() && fs::exists(fs::path(o.input) / "world.ply"))
-    world_file = fs::path(o.input) / "world.ply";
+  if (world_file.empty() && fs::exists(recording_dir(o.input) / "world.ply"))
+    world_file = recording_dir(o.input) / "world.ply";
   std::vector<Eigen::Vector3f> world;
   if (!world_file.empty()) world = io::read_ply(world_file).points;
   if (!world_file.empty() && world.empty())
@@ -202,6 +206,8 @@ int run_compare(const CompareOptions& o) {
   std::cout << "\n" << table;
   write_text_file(out / "table1.md", table);
   write_json_file(out / "table1.json", {{"scene", scene}, {"ground_truth", o.gt}, {"rows", json_rows}});
+  if (o.report)
+    std::cout << "report: " << report::write_report_for_dir(out, o.gt, {}, o.gt_times).string() << "\n";
   std::cout << "outputs: " << out.string() << "\n";
   return 0;
 }
@@ -215,9 +221,11 @@ Runner register_compare(CLI::App& app) {
                          "The paper's Table 1: run SLAM in each mode on one recording and compare the "
                          "trajectories against ground truth");
   sub->add_option("input", o->input,
-                  "Scan directory (KITTI sequence, or .bin/.pcd/.ply files with times.txt)")
+                  "Scan directory (KITTI sequence, or .bin/.pcd/.ply files with times.txt) or ROS1 bag")
       ->required()
-      ->check(CLI::ExistingDirectory);
+      ->check(CLI::ExistingPath);
+  sub->add_option("--topic", o->topic,
+                  "PointCloud2 topic of a bag input (default: the bag's only PointCloud2 topic)");
   sub->add_option("--gt", o->gt, "Ground-truth poses: TUM, or KITTI (stamped by --gt-times or times.txt)")
       ->required();
   sub->add_option("--gt-times", o->gt_times,
@@ -225,15 +233,17 @@ Runner register_compare(CLI::App& app) {
   sub->add_option("--out", o->out, "Output directory: one folder per mode, table1.md, table1.json")
       ->required();
   sub->add_option("--modes", o->modes, "Comma-separated modes")->capture_default_str();
-  sub->add_option("--scene", o->scene, "Scene name for the table (default: the input folder's name)");
+  sub->add_option("--scene", o->scene,
+                  "Scene name for the table (default: the recording folder's name; a bag's folder)");
   sub->add_option(
       "--world", o->world,
-      "Dense sample of the true surfaces (PLY) to score each map against (default: INPUT/world.ply "
-      "when present, as `arbor simulate` writes it)");
+      "Dense sample of the true surfaces (PLY) to score each map against (default: world.ply in the "
+      "recording folder when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
   CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
+  sub->add_flag("--report", o->report, "Also write OUT/report.html (plots, Table 1, timing, 3D map viewer)");
   return [o, sensor] {
     o->sensor_given = sensor->count() > 0;
     return run_compare(*o);

@@ -1,4 +1,4 @@
-// `arbor info`: what a point cloud, a scan directory or a trajectory file holds.
+// `arbor info`: what a point cloud, a scan directory, a ROS1 bag or a trajectory file holds.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -7,11 +7,17 @@
 #include <limits>
 #include <string>
 
+#include "arbor/io/error.hpp"
 #include "arbor/io/gnss.hpp"
 #include "arbor/io/point_cloud_io.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "commands.hpp"
+#include "scan_input.hpp"
+#ifdef ARBOR_HAVE_ROS
+#include "arbor/ros/bag_info.hpp"
+#include "arbor/ros/bag_reader.hpp"
+#endif
 
 namespace arbor::cli {
 namespace {
@@ -53,6 +59,34 @@ std::string describe_trajectory(const Trajectory& t) {
   return s + (t.has_orientation ? "\n" : "  (positions only)\n");
 }
 
+#ifdef ARBOR_HAVE_ROS
+// Topics, types and counts from the index; for PointCloud2 topics the first message's layout, and
+// the first cloud of the first of them decoded (which checks the layout is one arbor reads).
+std::string describe_bag(const std::string& path) {
+  const ros::BagInfo info = ros::read_bag_info(path);
+  std::string s =
+      fmt::format("ROS1 bag: {} topics, {} messages, {:.3f} .. {:.3f} s ({:.3f} s)\n", info.topics.size(),
+                  info.messages, info.start_s, info.end_s, info.end_s - info.start_s);
+  std::string first_cloud_topic;
+  for (const ros::BagTopicInfo& t : info.topics) {
+    s += fmt::format("  {}  {}  {} messages\n", t.topic, t.type, t.messages);
+    if (t.type != ros::kPointCloud2Type || t.fields.empty()) continue;
+    if (first_cloud_topic.empty()) first_cloud_topic = t.topic;
+    std::string fields;
+    for (const ros::PointFieldInfo& f : t.fields)
+      fields += fmt::format("{}{} {}{} @{}", fields.empty() ? "" : ", ", f.name, f.type,
+                            f.count > 1 ? fmt::format("[{}]", f.count) : std::string(), f.offset);
+    s += fmt::format("    fields: {}; point_step {}, {} x {}\n", fields, t.point_step, t.height, t.width);
+  }
+  if (!first_cloud_topic.empty()) {
+    const ros::BagScans scans(path, first_cloud_topic);
+    s += scans.describe() + "\n";
+    s += "first scan of " + first_cloud_topic + ": " + describe_cloud(scans.read(0));
+  }
+  return s;
+}
+#endif
+
 int run_info(const std::string& path, const std::string& kind) {
   namespace fs = std::filesystem;
   std::string out = path + "\n";
@@ -64,6 +98,12 @@ int run_info(const std::string& path, const std::string& kind) {
                                          seq.stamp_s(seq.size() - 1))
                            : "no times.txt: stamps assumed 0.1 s apart\n";
     out += "first scan: " + describe_cloud(seq.read(0));
+  } else if (is_bag_file(path)) {
+#ifdef ARBOR_HAVE_ROS
+    out += describe_bag(path);
+#else
+    throw io::FileError(path, "", "is a ROS1 bag, but arbor was built without ROS");
+#endif
   } else if (kind == "gnss") {
     out += "GNSS, local ENU: " + describe_trajectory(io::read_gnss_trajectory(path));
   } else if (io::is_point_cloud_file(path)) {
@@ -84,9 +124,10 @@ int run_info(const std::string& path, const std::string& kind) {
 Runner register_info(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   auto kind = std::make_shared<std::string>("auto");
-  auto* sub = app.add_subcommand("info",
-                                 "Describe a point cloud (.bin/.pcd/.ply), a scan directory, or a "
-                                 "trajectory (KITTI/TUM) or GNSS file; validates it fully");
+  auto* sub =
+      app.add_subcommand("info",
+                         "Describe a point cloud (.bin/.pcd/.ply), a scan directory, a ROS1 bag, or a "
+                         "trajectory (KITTI/TUM) or GNSS file; validates it fully");
   sub->add_option("path", *path, "File or directory")->required()->check(CLI::ExistingPath);
   sub->add_option("--kind", *kind, "auto, or gnss for a GNSS CSV / NMEA log")
       ->check(CLI::IsMember({"auto", "gnss"}))

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -18,7 +19,6 @@
 #include "arbor/core/se3.hpp"
 #include "arbor/core/voxel_grid.hpp"
 #include "arbor/io/error.hpp"
-#include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "arbor/loop/drift_gate.hpp"
 #include "arbor/loop/euclidean_loop.hpp"
@@ -30,6 +30,7 @@
 #include "loops_report.hpp"
 #include "progress.hpp"
 #include "resource_usage.hpp"
+#include "scan_input.hpp"
 
 namespace arbor::cli {
 namespace {
@@ -90,13 +91,13 @@ std::vector<double> check_flags(const LoopsOptions& o) {
 }
 
 /// One pose per scan, at the scan's time when the file has stamps and the scans have a times.txt.
-Trajectory read_poses(const std::string& file, const io::ScanSequence& seq) {
+Trajectory read_poses(const std::string& file, const io::ScanSource& seq) {
   Trajectory t = io::detect_trajectory_format(file) == io::TrajectoryFormat::Kitti
                      ? io::read_kitti_trajectory(file)
                      : io::read_tum_trajectory(file);
   if (t.size() != seq.size())
-    throw io::FormatError(
-        file, "", fmt::format("{} poses for {} scans in {}", t.size(), seq.size(), seq.root().string()));
+    throw io::FormatError(file, "",
+                          fmt::format("{} poses for {} scans in {}", t.size(), seq.size(), seq.name()));
   if (t.has_stamps() && seq.has_times()) {
     for (std::size_t i = 0; i < t.size(); ++i)
       if (std::abs(t.stamps_s[i] - seq.stamp_s(i)) > 1e-3)
@@ -110,11 +111,15 @@ Trajectory read_poses(const std::string& file, const io::ScanSequence& seq) {
 /// Everything read and checked before the first scan is: a bad input writes nothing.
 struct LoopsInput {
   explicit LoopsInput(const LoopsOptions& o)
-      : radii_m(check_flags(o)), seq(o.scans), gt(read_poses(o.gt, seq)) {
-    if (!o.est.empty()) est = read_poses(o.est, seq);  // ScanSequence checked the stamps run forwards
+      : radii_m(check_flags(o)),
+        source(open_scan_input(o.scans, "")),
+        seq(*source),
+        gt(read_poses(o.gt, seq)) {
+    if (!o.est.empty()) est = read_poses(o.est, seq);  // the source checked the stamps run forwards
   }
   std::vector<double> radii_m;
-  io::ScanSequence seq;
+  std::unique_ptr<io::ScanSource> source;  ///< a scan directory or a bag
+  const io::ScanSource& seq;
   Trajectory gt;
   std::optional<Trajectory> est;
 };
@@ -414,7 +419,8 @@ Runner register_loops(CLI::App& app) {
                          "search over the keyframes, NDT-ICP verification, precision/recall against "
                          "ground truth");
   sub->add_option("--gt", o->gt, "Ground-truth poses (KITTI or TUM), one per scan")->required();
-  sub->add_option("--scans", o->scans, "Scan directory (KITTI sequence or .bin/.pcd/.ply files, times.txt)")
+  sub->add_option("--scans", o->scans,
+                  "Scan directory (KITTI sequence or .bin/.pcd/.ply files, times.txt) or ROS1 bag")
       ->required();
   sub->add_option("--detector", o->detector, "sc (Scan Context) or euclidean (LeGO-LOAM's radius search)")
       ->check(CLI::IsMember({"sc", "euclidean"}))

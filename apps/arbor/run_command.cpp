@@ -6,13 +6,15 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "arbor/io/error.hpp"
-#include "arbor/io/scan_sequence.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 #include "commands.hpp"
+#include "report/report.hpp"
 #include "resource_usage.hpp"
+#include "scan_input.hpp"
 #include "slam_run.hpp"
 
 namespace arbor::cli {
@@ -21,7 +23,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RunOptions {
-  std::string input, mode = "loam", out, sensor = "os1-64", config_file, loop, verify;
+  std::string input, topic, mode = "loam", out, sensor = "os1-64", config_file, loop, verify, gt;
+  bool report = false;
   bool sensor_given = false;  ///< --sensor was on the command line (it then overrides the config's)
   double map_voxel_m = 0.2;
   std::size_t max_frames = 0;
@@ -43,7 +46,7 @@ pipeline::SlamConfig slam_config(const RunOptions& o) {
 
 int run_command(const RunOptions& o) {
   check_output_dir("--out", o.out);
-  const io::ScanSequence seq(o.input);
+  const std::unique_ptr<io::ScanSource> seq = open_scan_input(o.input, o.topic);
   const pipeline::SlamConfig config = slam_config(o);
   SlamRunOptions run;
   run.mode = o.mode;
@@ -51,7 +54,7 @@ int run_command(const RunOptions& o) {
     run.mode += fmt::format(" (loop {}, verify {})", pipeline::to_string(config.detector),
                             pipeline::to_string(config.verifier));
   run.max_frames = o.max_frames;
-  const SlamRunResult r = run_slam(seq, config, o.out, run);
+  const SlamRunResult r = run_slam(*seq, config, o.out, run);
   const auto& s = r.summary;
   std::cout << fmt::format(
       "{} frames, {:.1f} m in {:.1f} s ({:.1f}x real time), {:.1f} ms/frame median ({:.1f} p95), CPU {:.0f} "
@@ -62,6 +65,7 @@ int run_command(const RunOptions& o) {
       s["ms_per_frame"]["p95"].get<double>(), s["cpu_percent"].get<double>(),
       s["peak_memory_mib"].get<double>(), s["loops"]["proposed"].get<std::size_t>(),
       s["loops"]["accepted"].get<std::size_t>(), o.out);
+  if (o.report) std::cout << "report: " << report::write_report_for_dir(o.out, o.gt).string() << "\n";
   return 0;
 }
 
@@ -70,11 +74,13 @@ int run_command(const RunOptions& o) {
 Runner register_run(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   auto* sub = app.add_subcommand(
-      "run", "Run SLAM on a KITTI sequence directory or a directory of PCD/PLY/.bin scans");
+      "run", "Run SLAM on a KITTI sequence directory, a directory of PCD/PLY/.bin scans, or a ROS1 bag");
   sub->add_option("input", o->input,
-                  "Scan directory (KITTI sequence with velodyne/, or .bin/.pcd/.ply files)")
+                  "Scan directory (KITTI sequence with velodyne/, or .bin/.pcd/.ply files) or ROS1 bag")
       ->required()
-      ->check(CLI::ExistingDirectory);
+      ->check(CLI::ExistingPath);
+  sub->add_option("--topic", o->topic,
+                  "PointCloud2 topic of a bag input (default: the bag's only PointCloud2 topic)");
   sub->add_option("--mode", o->mode,
                   "loam (no loop closure), lego (LeGO-LOAM's Euclidean search + ICP), sc-ndt-icp (the "
                   "paper's Scan Context + NDT-ICP)")
@@ -94,6 +100,12 @@ Runner register_run(CLI::App& app) {
   sub->add_option("--map-voxel", o->map_voxel_m, "Voxel size of the written map, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  CLI::Option* report_flag = sub->add_flag(
+      "--report", o->report, "Also write DIR/report.html (plots, Table 1, timing, 3D map viewer)");
+  sub->add_option("--gt", o->gt,
+                  "Ground-truth poses for the report's error plots (TUM, or KITTI + times.txt)")
+      ->check(CLI::ExistingFile)
+      ->needs(report_flag);
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
   return [o, sensor] {

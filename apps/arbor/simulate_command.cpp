@@ -1,10 +1,12 @@
 // `arbor simulate`: an orchard/vineyard LiDAR recording with exact ground truth, as a KITTI-style
-// sequence (plus PCD scans with ring and time, GNSS, the world as PLY and a top-view picture).
+// sequence (plus PCD scans with ring and time, or a ROS1 bag, GNSS, the world as PLY and a top-view
+// picture).
 #include <fmt/format.h>
 
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -27,6 +29,9 @@
 #include "commands.hpp"
 #include "json_file.hpp"
 #include "progress.hpp"
+#ifdef ARBOR_HAVE_ROS
+#include "arbor/ros/bag_writer.hpp"
+#endif
 
 namespace arbor::cli {
 namespace {
@@ -35,6 +40,7 @@ namespace fs = std::filesystem;
 
 struct SimulateOptions {
   std::string scene = "vineyard", route = "serpentine", sensor = "os1-64", out, format = "bin";
+  std::string bag_layout = "ouster";  ///< PointCloud2 layout of --format bag
   double duration_s = 0.0;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -45,14 +51,14 @@ struct SimulateOptions {
 // A run never mixes its files with an earlier recording's: an existing sequence is kept unless
 // --force says otherwise.
 void prepare_output(const fs::path& out, bool force) {
-  for (const char* marker : {"velodyne", "pcd", "poses.txt", "times.txt"}) {
+  for (const char* marker : {"velodyne", "pcd", "scans.bag", "poses.txt", "times.txt"}) {
     if (fs::exists(out / marker) && !force)
       throw io::FileError(out, "",
                           std::string("already holds a recording (") + marker +
                               "); choose another --out or pass --force to replace it");
   }
   if (force) {
-    for (const char* stale : {"velodyne", "pcd"}) fs::remove_all(out / stale);
+    for (const char* stale : {"velodyne", "pcd", "scans.bag"}) fs::remove_all(out / stale);
   }
   fs::create_directories(out);
 }
@@ -83,9 +89,31 @@ void write_extras(const SimulateOptions& o, const fs::path& out, const sim::Scen
   (void)gt;
 }
 
+#ifdef ARBOR_HAVE_ROS
+/// --format bag: scans.bag, topic /points, lz4 chunks; committed once every scan is in.
+std::unique_ptr<ros::BagWriter> open_bag_writer(const SimulateOptions& o, const fs::path& out) {
+  if (o.format != "bag") return nullptr;
+  const auto layout =
+      o.bag_layout == "velodyne" ? ros::PointCloud2Layout::Velodyne : ros::PointCloud2Layout::Ouster;
+  return std::make_unique<ros::BagWriter>(out / "scans.bag", "/points", layout, ros::BagCompression::Lz4);
+}
+#else
+struct NoBagWriter {
+  void write(const PointCloud&) {}
+  void commit() {}
+};
+std::unique_ptr<NoBagWriter> open_bag_writer(const SimulateOptions& o, const fs::path&) {
+  if (o.format == "bag") throw io::ConfigError("--format", "", "bag needs arbor built with ROS");
+  return nullptr;
+}
+#endif
+
 int run_simulate(const SimulateOptions& o) {
   const fs::path out = o.out;
   // Every input is checked before anything is written.
+#ifndef ARBOR_HAVE_ROS
+  open_bag_writer(o, out);
+#endif
   sim::SceneConfig scene_config = io::load_scene(o.scene);
   scene_config.seed = o.seed;
   const sim::LidarModel model = sim::lidar_preset(o.sensor);
@@ -102,8 +130,9 @@ int run_simulate(const SimulateOptions& o) {
   const auto sweeps = static_cast<std::size_t>(std::floor(path.duration_s() / period));
   const std::size_t scans = (sweeps + o.every - 1) / o.every;  // sweeps 0, every, 2 every, ...
   if (scans == 0) throw std::invalid_argument("the route is shorter than one scan period");
-  if (o.format != "pcd") fs::create_directories(out / "velodyne");
-  if (o.format != "bin") fs::create_directories(out / "pcd");
+  if (o.format == "bin" || o.format == "both") fs::create_directories(out / "velodyne");
+  if (o.format == "pcd" || o.format == "both") fs::create_directories(out / "pcd");
+  const auto bag = open_bag_writer(o, out);
 
   Trajectory gt;
   Progress progress("simulate", scans);
@@ -114,15 +143,17 @@ int run_simulate(const SimulateOptions& o) {
     const PointCloud scan = simulator.simulate(path, t, sweep);
     points += scan.size();
     write_scan(out, o.format, i, scan);
+    if (bag) bag->write(scan);
     gt.stamps_s.push_back(t);
     gt.poses.push_back(path.pose(t));
     progress.update(i + 1);
   }
+  if (bag) bag->commit();
   const double sim_s = progress.elapsed_s();
   progress.finish();
 
   io::write_times(out / "times.txt", gt.stamps_s);
-  if (o.format != "bin") io::write_times(out / "pcd" / "times.txt", gt.stamps_s);
+  if (o.format == "pcd" || o.format == "both") io::write_times(out / "pcd" / "times.txt", gt.stamps_s);
   io::write_kitti_trajectory(out / "poses.txt", gt);
   io::write_tum_trajectory(out / "poses_tum.txt", gt);
   io::write_kitti_calib(out / "calib.txt", Eigen::Isometry3d::Identity());
@@ -176,8 +207,13 @@ Runner register_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option(
          "--format", o->format,
-         "Scans as bin (KITTI velodyne/), pcd (pcd/, binary_compressed with ring and time fields) or both")
-      ->check(CLI::IsMember({"bin", "pcd", "both"}))
+         "Scans as bin (KITTI velodyne/), pcd (pcd/, binary_compressed with ring and time fields), both, "
+         "or bag (scans.bag: sensor_msgs/PointCloud2 on /points, lz4; needs a ROS build)")
+      ->check(CLI::IsMember({"bin", "pcd", "both", "bag"}))
+      ->capture_default_str();
+  sub->add_option("--bag-layout", o->bag_layout,
+                  "PointCloud2 field layout of --format bag: ouster or velodyne")
+      ->check(CLI::IsMember({"ouster", "velodyne"}))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "Ray-casting threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)

@@ -150,7 +150,7 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
   return config;
 }
 
-SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config, const fs::path& out,
+SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config, const fs::path& out,
                        const SlamRunOptions& o) {
   std::error_code failed;
   fs::create_directories(out, failed);
@@ -185,7 +185,7 @@ SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& 
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
   io::write_frontend_config(out / "config.yaml", config.frontend);
-  result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.root());
+  result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.name());
   write_json_file(out / "summary.json", result.summary);
   return result;
 }

@@ -1,5 +1,5 @@
 #pragma once
-// One SLAM run over a scan directory, shared by `arbor run` and `arbor compare`: the pipeline in one
+// One SLAM run over a scan source, shared by `arbor run` and `arbor compare`: the pipeline in one
 // mode, its outputs written into a folder, and the figures the paper's Table 1 reports.
 #include <cstddef>
 #include <filesystem>
@@ -9,7 +9,7 @@
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
 #include "arbor/frontend/lidar_frontend.hpp"
-#include "arbor/io/scan_sequence.hpp"
+#include "arbor/io/scan_source.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
 namespace arbor::cli {
@@ -36,10 +36,10 @@ void check_output_dir(const std::string& flag, const std::filesystem::path& dir)
 frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
                                                          const std::string& sensor, bool sensor_given);
 
-/// Runs the pipeline over `seq` and writes into `out` (created): trajectory.txt / trajectory_tum.txt
-/// (corrected), odometry.txt (the front end alone), map.pcd / map.ply, graph.g2o, loops.csv,
-/// config.yaml (the front end's) and summary.json (last).
-SlamRunResult run_slam(const io::ScanSequence& seq, const pipeline::SlamConfig& config,
+/// Runs the pipeline over `seq` (a scan directory or a bag topic) and writes into `out` (created):
+/// trajectory.txt / trajectory_tum.txt (corrected), odometry.txt (the front end alone), map.pcd / map.ply,
+/// graph.g2o, loops.csv, config.yaml (the front end's) and summary.json (last).
+SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config,
                        const std::filesystem::path& out, const SlamRunOptions& options);
 
 }  // namespace arbor::cli

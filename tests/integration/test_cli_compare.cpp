@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -95,9 +96,17 @@ TEST(CliCompare, ThreeModesOnTheShortVineyardRoute) {
             0);
   const auto out = root / "out";
   const auto r = test::run_command(test::arbor_binary() + " compare " + seq.string() + " --gt " +
-                                   (seq / "poses.txt").string() + " --out " + out.string());
+                                   (seq / "poses.txt").string() + " --out " + out.string() + " --report");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::printf("%s", r.out.c_str());
+  // --report: the page of all three modes (its content is tested in tests/report).
+  EXPECT_NE(r.out.find("report: " + (out / "report.html").string()), std::string::npos);
+  {
+    std::ifstream page(out / "report.html");
+    const std::string html((std::istreambuf_iterator<char>(page)), std::istreambuf_iterator<char>());
+    for (const char* mode : {"loam", "lego", "sc-ndt-icp"}) EXPECT_NE(html.find(mode), std::string::npos);
+    EXPECT_NE(html.find("data-viewer"), std::string::npos);
+  }
   EXPECT_NE(r.out.find("| Scene | Algorithm | Length (m) | Time (s) | CPU Rate (%) | RMSE (m) | STD (m)"),
             std::string::npos);
 

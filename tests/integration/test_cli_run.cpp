@@ -22,8 +22,10 @@ TEST(CliRun, LoamOnKitti05WritesTrajectoryMapAndSummary) {
   const auto out = test::scratch_dir("cli_run_kitti05") / "run";
   const auto seq = test::data_dir() / "kitti/sequences/05";
   const auto r = test::run_command(test::arbor_binary() + " run " + seq.string() +
-                                   " --mode loam --sensor hdl-64e --out " + out.string());
+                                   " --mode loam --sensor hdl-64e --report --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  EXPECT_NE(r.out.find("report: "), std::string::npos);
   const Trajectory kitti = io::read_kitti_trajectory(out / "trajectory.txt");
   const Trajectory tum = io::read_tum_trajectory(out / "trajectory_tum.txt");
   ASSERT_EQ(kitti.size(), 10u);
@@ -75,6 +77,7 @@ TEST(CliRun, BadFlagsAreOneLineAndWriteNothing) {
       {" --out " + out.string() + " --map-voxel nan", "--map-voxel"},
       {" --out " + (root / "a_file").string(), "--out"},
       {" --out " + out.string() + " --mode slam", "--mode"},
+      {" --out " + out.string() + " --gt " + (test::data_dir() / "kitti/poses/05.txt").string(), "--report"},
       {" --out " + out.string() + " --loop orb", "--loop"},
   };
   for (const auto& c : cases) test::expect_bad_input(base + c.args, c.expected, out);

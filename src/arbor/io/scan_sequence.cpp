@@ -120,4 +120,9 @@ PointCloud ScanSequence::read(std::size_t i) const {
   return cloud;
 }
 
+std::string ScanSequence::describe() const {
+  return "scan sequence: " + std::to_string(size()) + " scans, " + paths_.front().filename().string() +
+         " .. " + paths_.back().filename().string();
+}
+
 }  // namespace arbor::io
