@@ -1,0 +1,57 @@
+#include "node_params.hpp"
+
+#include <algorithm>
+
+#include "arbor/frontend/sensor_config.hpp"
+#include "arbor/io/error.hpp"
+#include "arbor/io/frontend_yaml.hpp"
+
+namespace arbor::ros_node {
+
+namespace {
+
+void require(bool ok, const std::string& param, const std::string& why) {
+  if (!ok) throw io::ConfigError("~" + param, "", why);
+}
+
+}  // namespace
+
+NodeParams read_params(const ros::NodeHandle& nh) {
+  NodeParams p;
+  nh.param<std::string>("config", p.config_file, p.config_file);
+  nh.param<std::string>("sensor", p.sensor, p.sensor);
+  nh.param<std::string>("mode", p.mode, p.mode);
+  nh.param<std::string>("output_dir", p.output_dir, p.output_dir);
+  nh.param<std::string>("map_frame", p.map_frame, p.map_frame);
+  nh.param<std::string>("odom_frame", p.odom_frame, p.odom_frame);
+  nh.param<std::string>("base_frame", p.base_frame, p.base_frame);
+  nh.param("map_publish_period_s", p.map_period_s, p.map_period_s);
+  nh.param("path_publish_period_s", p.path_period_s, p.path_period_s);
+  nh.param("queue_size", p.queue_size, p.queue_size);
+  nh.param("save_on_exit", p.save_on_exit, p.save_on_exit);
+  const auto& modes = pipeline::slam_modes();
+  require(std::find(modes.begin(), modes.end(), p.mode) != modes.end(), "mode",
+          "unknown mode '" + p.mode + "' (loam, lego, sc-ndt-icp)");
+  require(!p.output_dir.empty(), "output_dir", "must not be empty");
+  require(p.map_period_s > 0.0, "map_publish_period_s", "must be > 0");
+  require(p.path_period_s > 0.0, "path_publish_period_s", "must be > 0");
+  require(p.queue_size >= 1, "queue_size", "must be >= 1");
+  for (const auto* frame : {&p.map_frame, &p.odom_frame, &p.base_frame})
+    require(!frame->empty(), "map_frame/odom_frame/base_frame", "frame ids must not be empty");
+  return p;
+}
+
+pipeline::SlamConfig slam_config_of(const NodeParams& p) {
+  pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(p.mode);
+  if (!p.config_file.empty()) config.frontend = io::read_frontend_config(p.config_file);
+  if (!p.sensor.empty()) {
+    try {
+      config.frontend.sensor = frontend::sensor_preset(p.sensor);
+    } catch (const std::invalid_argument& e) {
+      throw io::ConfigError("~sensor", "", e.what());
+    }
+  }
+  return config;
+}
+
+}  // namespace arbor::ros_node

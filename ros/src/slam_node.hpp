@@ -1,0 +1,47 @@
+#pragma once
+// ArborSLAM as a ROS1 node: PointCloud2 scans in; odometry, the path, the throttled global map,
+// the loop-closure markers and TF map -> odom -> base out; a ~save service (std_srvs/Trigger) that
+// writes the map and the trajectory, which the node also does when it shuts down.
+#include <ros/ros.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "arbor/pipeline/slam.hpp"
+#include "node_params.hpp"
+
+namespace arbor::ros_node {
+
+class SlamNode {
+ public:
+  /// Reads the parameters and advertises everything; throws io errors for bad parameters.
+  SlamNode(::ros::NodeHandle nh, ::ros::NodeHandle private_nh);
+
+  /// Final optimisation and the outputs written into ~output_dir; returns the files written.
+  std::vector<std::string> save();
+  const NodeParams& params() const { return params_; }
+  std::size_t scans() const { return scans_; }
+
+ private:
+  void on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg);
+  bool on_save(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
+  void publish(const pipeline::SlamFrameResult& r, const ::ros::Time& stamp, double dt_s);
+  void publish_map(const ::ros::Time& stamp);
+
+  NodeParams params_;
+  pipeline::Slam slam_;
+  ::ros::NodeHandle nh_, private_nh_;
+  ::ros::Subscriber cloud_sub_;
+  ::ros::Publisher odom_pub_, path_pub_, map_pub_, loops_pub_;
+  ::ros::ServiceServer save_srv_;
+  tf2_ros::TransformBroadcaster tf_;
+  std::size_t scans_ = 0, skipped_ = 0, accepted_loops_ = 0;
+  double last_stamp_s_ = 0.0;
+  ::ros::WallTime last_map_, last_path_;
+};
+
+}  // namespace arbor::ros_node
