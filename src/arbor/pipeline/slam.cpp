@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 
 #include "arbor/backend/pose_graph_optimizer.hpp"
@@ -48,7 +49,6 @@ Eigen::Isometry3d yaw_rotation(double yaw_rad) {
 struct Slam::Detectors {
   explicit Detectors(const loop::ScanContextSearchConfig& c) : scan_context(c) {}
   loop::ScanContextDatabase scan_context;
-  std::vector<double> yaw_guess_rad;  ///< per keyframe, Scan Context's yaw of its proposal
 };
 
 Slam::Slam(const SlamConfig& config) : config_(config), frontend_((config.validate(), config.frontend)) {
@@ -93,44 +93,51 @@ void Slam::add_keyframe(const PointCloud& scan, std::size_t frame, const fronten
                     backend::EdgeKind::Odometry);
   }
   keyframes_.push_back(std::move(kf));
-  if (config_.detector == LoopDetectorKind::None) return;
-
-  const auto start = std::chrono::steady_clock::now();
-  if (config_.detector == LoopDetectorKind::ScanContext)
-    detectors_->scan_context.add(scan.points, keyframes_.back().stamp_s);
-  std::optional<LoopRecord> loop = propose_loop(k);
-  if (loop && !loop->gated) verify_loop(*loop);
-  out.loop_ms = ms_since(start);
-  if (!loop) return;
-  if (loop->accepted) {
-    graph_.add_edge(loop->match, loop->query, loop->T_match_query,
-                    diagonal_information(config_.loop_sigma_m, config_.loop_sigma_rad),
-                    backend::EdgeKind::Loop);
-    dirty_ = true;
-    const auto opt_start = std::chrono::steady_clock::now();
-    optimize_graph(out);
-    out.optimization_ms = ms_since(opt_start);
-  }
-  loops_.push_back(*loop);
-  out.loop = loop;
+  if (config_.detector == LoopDetectorKind::None && config_.inject.empty()) return;
+  close_loops(scan, k, out);
 }
 
-std::optional<LoopRecord> Slam::propose_loop(std::size_t query) {
+void Slam::close_loops(const PointCloud& scan, std::size_t query, SlamFrameResult& out) {
+  const auto start = std::chrono::steady_clock::now();
+  if (config_.detector == LoopDetectorKind::ScanContext)
+    detectors_->scan_context.add(scan.points, keyframes_[query].stamp_s);
+  std::optional<Proposal> p;
+  if (config_.detector != LoopDetectorKind::None) p = propose_loop(query);
+  if (p && !p->record.gated) verify_loop(p->record, p->guess);
+  if (p) out.loop = p->record;
+  // Injected after the detector's, each on the graph as it stood before this keyframe's loops.
+  for (const InjectedLoop& injection : injections(query)) out.injected.push_back(injected_loop(injection));
+  out.loop_ms = ms_since(start);
+
+  bool added = false;
+  const auto add = [&](const LoopRecord& loop) {
+    loops_.push_back(loop);
+    if (!loop.accepted) return;
+    graph_.add_edge(loop.match, loop.query, loop.T_match_query,
+                    diagonal_information(config_.loop_sigma_m, config_.loop_sigma_rad),
+                    backend::EdgeKind::Loop);
+    added = true;
+  };
+  if (out.loop) add(*out.loop);
+  for (const LoopRecord& loop : out.injected) add(loop);
+  if (!added) return;
+  dirty_ = true;
+  const auto opt_start = std::chrono::steady_clock::now();
+  optimize_graph(out);
+  out.optimization_ms = ms_since(opt_start);
+}
+
+std::optional<Slam::Proposal> Slam::propose_loop(std::size_t query) {
   const Keyframe& q = keyframes_[query];
-  LoopRecord loop;
+  Proposal p;
+  LoopRecord& loop = p.record;
   loop.query = query;
   loop.query_stamp_s = q.stamp_s;
   if (config_.detector == LoopDetectorKind::ScanContext) {
     const std::optional<loop::LoopCandidate> best = detectors_->scan_context.best_match(query);
     if (!best || !detectors_->scan_context.is_loop(*best)) return std::nullopt;
     loop.match = best->match;
-    loop.distance = best->distance;
-    detectors_->yaw_guess_rad.resize(query + 1, 0.0);
-    detectors_->yaw_guess_rad[query] = best->yaw_rad;
-    // The drift gate: the odometry against Scan Context's claim (the query at the match, turned).
-    const Keyframe& m = keyframes_[loop.match];
-    loop.gated = !loop::plausible_loop(m.T_odom_lidar.inverse() * q.T_odom_lidar, yaw_rotation(best->yaw_rad),
-                                       q.path_m - m.path_m, config_.drift_gate);
+    score_scan_context(p, best->distance, best->yaw_rad);
   } else {
     // LeGO-LOAM: the nearest old-enough keyframe to the current estimate of the query's position.
     const Eigen::Vector3d here = graph_.node(query).pose.translation();
@@ -145,18 +152,84 @@ std::optional<LoopRecord> Slam::propose_loop(std::size_t query) {
     }
     if (!(best <= config_.euclidean_radius_m)) return std::nullopt;
     loop.distance = best;
+    p.guess = graph_.node(loop.match).pose.inverse() * graph_.node(query).pose;
   }
   loop.match_stamp_s = keyframes_[loop.match].stamp_s;
+  return p;
+}
+
+void Slam::score_scan_context(Proposal& p, double distance, double yaw_rad) const {
+  LoopRecord& loop = p.record;
+  loop.distance = distance;
+  // The guess: Scan Context's yaw at the match's place.
+  p.guess = yaw_rotation(yaw_rad);
+  // The drift gate: the odometry against Scan Context's claim (the query at the match, turned).
+  const Keyframe& q = keyframes_[loop.query];
+  const Keyframe& m = keyframes_[loop.match];
+  loop.gated = !loop::plausible_loop(m.T_odom_lidar.inverse() * q.T_odom_lidar, p.guess, q.path_m - m.path_m,
+                                     config_.drift_gate);
+}
+
+std::vector<InjectedLoop> Slam::injections(std::size_t query) const {
+  std::vector<InjectedLoop> out = fixed_injections(config_.inject, query);
+  if (config_.inject.generator) {
+    for (const InjectedLoop& l : config_.inject.generator(*this, query)) {
+      // The generator's pairs are checked as the fixed ones are when the config is validated.
+      LoopInjectionConfig check;
+      check.loops = {l};
+      check.validate();
+      if (l.query != query)
+        throw std::invalid_argument("slam.inject.generator: a candidate for another keyframe");
+      out.push_back(l);
+    }
+  }
+  if (config_.inject.random_every == 0) return out;
+  const Keyframe& q = keyframes_[query];
+  std::vector<bool> eligible(query, false);
+  for (std::size_t j = 0; j < query; ++j) {
+    const Keyframe& m = keyframes_[j];
+    eligible[j] = m.stamp_s <= q.stamp_s - config_.min_loop_age_s &&
+                  (m.T_odom_lidar.translation() - q.T_odom_lidar.translation()).norm() >=
+                      config_.inject.random_min_distance_m;
+  }
+  for (const InjectedLoop& l : random_injection(config_.inject, query, eligible)) out.push_back(l);
+  return out;
+}
+
+// The detector's path for a pair it did not propose: its score and guess, the drift gate, the
+// registration; or, forced, straight to the graph.
+LoopRecord Slam::injected_loop(const InjectedLoop& injection) const {
+  Proposal p;
+  LoopRecord& loop = p.record;
+  loop.query = injection.query;
+  loop.match = injection.match;
+  loop.query_stamp_s = keyframes_[loop.query].stamp_s;
+  loop.match_stamp_s = keyframes_[loop.match].stamp_s;
+  loop.injected = true;
+  if (injection.force_accept) {
+    loop.forced = true;
+    loop.accepted = true;
+    loop.T_match_query = injection.T_match_query;
+    return loop;
+  }
+  if (config_.detector == LoopDetectorKind::ScanContext) {
+    const loop::ScanContextDatabase& db = detectors_->scan_context;
+    const loop::ScanContextMatch m =
+        loop::match_scan_contexts(db.context(loop.query), db.context(loop.match), db.config().search_ratio);
+    score_scan_context(p, m.distance, m.yaw_rad);
+  } else {
+    const Eigen::Isometry3d& T_map_query = graph_.node(loop.query).pose;
+    const Eigen::Isometry3d& T_map_match = graph_.node(loop.match).pose;
+    loop.distance = (T_map_query.translation() - T_map_match.translation()).norm();
+    p.guess = T_map_match.inverse() * T_map_query;
+  }
+  if (!loop.gated) verify_loop(loop, p.guess);
   return loop;
 }
 
-void Slam::verify_loop(LoopRecord& loop) const {
+void Slam::verify_loop(LoopRecord& loop, const Eigen::Isometry3d& guess) const {
   const auto start = std::chrono::steady_clock::now();
   const std::size_t q = loop.query, m = loop.match;
-  // The guess: Scan Context's yaw at the match's place, or the current estimate's relative pose.
-  const Eigen::Isometry3d guess = config_.detector == LoopDetectorKind::ScanContext
-                                      ? yaw_rotation(detectors_->yaw_guess_rad.at(q))
-                                      : graph_.node(m).pose.inverse() * graph_.node(q).pose;
   registration::RegistrationResult r;
   if (config_.verifier == LoopVerifierKind::NdtIcp) {
     const auto span = static_cast<std::size_t>(config_.ndt_submap_keyframes);

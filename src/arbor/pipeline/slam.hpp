@@ -21,7 +21,7 @@
 
 namespace arbor::pipeline {
 
-/// One loop the detector proposed and what became of it.
+/// One loop the detector proposed (or SlamConfig::inject put in) and what became of it.
 struct LoopRecord {
   std::size_t query = 0, match = 0;  ///< keyframe ids
   double query_stamp_s = 0.0, match_stamp_s = 0.0;
@@ -34,15 +34,18 @@ struct LoopRecord {
   bool accepted = false;                                            ///< added to the pose graph
   Eigen::Isometry3d T_match_query = Eigen::Isometry3d::Identity();  ///< the registration's
   double registration_ms = 0.0;
+  bool injected = false;  ///< from SlamConfig::inject, not the detector
+  bool forced = false;    ///< injected with force_accept: accepted without the gate or a registration
 };
 
 struct SlamFrameResult {
   frontend::FrontendResult frontend;
   Eigen::Isometry3d T_map_lidar = Eigen::Isometry3d::Identity();  ///< online: correction x odometry
   bool is_keyframe = false;
-  std::optional<LoopRecord> loop;  ///< the keyframe's loop proposal, when there was one
-  double loop_ms = 0.0;            ///< detection + verification of this keyframe
-  double optimization_ms = 0.0;    ///< the pose graph, when a loop was accepted
+  std::optional<LoopRecord> loop;    ///< the keyframe's loop proposal, when there was one
+  std::vector<LoopRecord> injected;  ///< the keyframe's injected candidates (SlamConfig::inject)
+  double loop_ms = 0.0;              ///< detection + verification of this keyframe
+  double optimization_ms = 0.0;      ///< the pose graph, when a loop was accepted
 };
 
 struct Keyframe {
@@ -90,8 +93,19 @@ class Slam {
   };
   void add_keyframe(const PointCloud& scan, std::size_t frame, const frontend::FrontendResult& r,
                     SlamFrameResult& out);
-  std::optional<LoopRecord> propose_loop(std::size_t query);
-  void verify_loop(LoopRecord& loop) const;
+  /// Detection, verification and the graph's loop edges for the keyframe just added.
+  void close_loops(const PointCloud& scan, std::size_t query, SlamFrameResult& out);
+  /// A loop to verify and the registration's initial guess of T_match_query.
+  struct Proposal {
+    LoopRecord record;
+    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
+  };
+  std::optional<Proposal> propose_loop(std::size_t query);
+  /// The pair's Scan Context distance, yaw guess and drift gate (ScanContext detector).
+  void score_scan_context(Proposal& p, double distance, double yaw_rad) const;
+  LoopRecord injected_loop(const InjectedLoop& injection) const;
+  std::vector<InjectedLoop> injections(std::size_t query) const;
+  void verify_loop(LoopRecord& loop, const Eigen::Isometry3d& guess) const;
   void optimize_graph(SlamFrameResult& out);
   /// Keyframes [first, last] merged in keyframe `centre`'s frame by the odometry, at
   /// registration_leaf_m.

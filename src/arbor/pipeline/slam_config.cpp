@@ -56,6 +56,7 @@ void SlamConfig::validate() const {
   ndt_icp.validate();
   lego_icp.validate();
   optimizer.validate();
+  inject.validate();
   require(positive(euclidean_radius_m), "euclidean_radius_m", "must be > 0");
   require(std::isfinite(min_loop_age_s) && min_loop_age_s >= 0.0, "min_loop_age_s", "must be >= 0");
   require(ndt_submap_keyframes >= 0, "ndt_submap_keyframes", "must be >= 0");

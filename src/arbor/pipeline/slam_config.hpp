@@ -11,6 +11,7 @@
 #include "arbor/frontend/lidar_frontend.hpp"
 #include "arbor/loop/drift_gate.hpp"
 #include "arbor/loop/scan_context_database.hpp"
+#include "arbor/pipeline/loop_injection.hpp"
 #include "arbor/registration/lego_icp.hpp"
 #include "arbor/registration/ndt_icp.hpp"
 
@@ -63,6 +64,10 @@ struct SlamConfig {
 
   /// Voxel leaf of the global map rebuilt from the corrected keyframes, m.
   double map_leaf_m = 0.2;
+
+  /// Loop candidates from outside (tests, robustness experiments); none by default. They are
+  /// proposed in every mode, also "loam" (with its verifier setting).
+  LoopInjectionConfig inject;
 
   void validate() const;  ///< throws std::invalid_argument naming the field
 
