@@ -19,6 +19,7 @@ endif()
 option(ARBOR_WERROR "Treat warnings as errors (on by default in CI)" ${_werror_default})
 option(ARBOR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARBOR_BUILD_BENCH "Build the benchmarks" ON)
+option(ARBOR_FUZZ "Build the libFuzzer targets in fuzz/ (clang; use scripts/fuzz.sh)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -63,6 +64,9 @@ endif()
 if(ARBOR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(ARBOR_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # The ROS1 node (optional): links arbor::ros and arbor_ros_node_deps.

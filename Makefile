@@ -46,3 +46,10 @@ format-check:
 
 clean:
 	@rm -rf $(BUILD_DIR)
+
+# libFuzzer targets for every reader (clang, ASan + UBSan, own build dir build-fuzz): each runs
+# FUZZ_SECONDS, then a table of runs and crashes. FUZZ_TARGETS="pcd ply" runs a subset.
+FUZZ_SECONDS ?= 60
+.PHONY: fuzz
+fuzz: deps
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) JOBS=$(JOBS) bash scripts/fuzz.sh

@@ -27,6 +27,7 @@ packages=(
   python3-roslaunch rosout python3-rosbag python3-rosservice python3-rostopic
   libjs-three          # three.js for the report's 3D map viewer (inlined into the HTML page)
   chromium             # headless browser test of the report
+  clang libclang-rt-14-dev  # `make fuzz`: libFuzzer with ASan + UBSan (never used by `make test`)
 )
 if [ "${1:-}" = "--bench" ]; then
   packages+=(libpcl-dev)  # the PCL peer in bench_registration only, never in the library

@@ -19,6 +19,7 @@ std::unique_ptr<rosbag::Bag> open_bag(const fs::path& file) {
   // rosbag reports through console_bridge as well as by throwing; the exception is what we report,
   // so its console lines would only repeat it (and break the CLI's one-line errors).
   console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  check_bag_records(file);
   auto bag = std::make_unique<rosbag::Bag>();
   try {
     bag->open(file.string(), rosbag::bagmode::Read);

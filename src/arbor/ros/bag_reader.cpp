@@ -85,6 +85,7 @@ struct BagScans::Impl {
                                                           const std::string& at) const {
     boost::shared_ptr<sensor_msgs::PointCloud2> msg;
     try {
+      detail::check_point_cloud2_message(m, file, at);
       msg = m.instantiate<sensor_msgs::PointCloud2>();
     } catch (...) {
       detail::rethrow_as_format_error(file, at);

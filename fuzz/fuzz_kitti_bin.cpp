@@ -1,0 +1,9 @@
+// libFuzzer target: the kitti_bin reader (see fuzz_readers.hpp) on arbitrary bytes.
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return arbor::fuzz::run_file_reader("kitti_bin", data, size);
+}
