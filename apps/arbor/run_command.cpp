@@ -2,8 +2,11 @@
 // detector and verifier for ablations), its outputs in one folder.
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -21,6 +24,20 @@ namespace arbor::cli {
 namespace {
 
 namespace fs = std::filesystem;
+
+// Exit status of a run stopped by SIGINT (128 + SIGINT, as a shell reports it): its outputs are
+// whole and valid but cover only part of the input, which a script should not take for success.
+constexpr int kInterruptedExit = 130;
+
+volatile std::sig_atomic_t g_stop = 0;
+
+// The first SIGINT asks the scan loop to stop after the current scan (it polls g_stop); the second
+// leaves at once. Only async-signal-safe calls here: the outputs are written by the loop's thread,
+// each through a temp file + rename, so leaving mid-write leaves at most a stray temp file.
+extern "C" void on_sigint(int) {
+  if (g_stop) _exit(kInterruptedExit);
+  g_stop = 1;
+}
 
 struct RunOptions {
   std::string input, topic, mode = "loam", out, sensor = "os1-64", config_file, loop, verify, gt;
@@ -54,19 +71,30 @@ int run_command(const RunOptions& o) {
     run.mode += fmt::format(" (loop {}, verify {})", pipeline::to_string(config.detector),
                             pipeline::to_string(config.verifier));
   run.max_frames = o.max_frames;
+  run.stop = &g_stop;
+  struct sigaction action {};
+  action.sa_handler = on_sigint;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
   const SlamRunResult r = run_slam(*seq, config, o.out, run);
   const auto& s = r.summary;
+  const std::size_t skipped = s["skipped"]["total"].get<std::size_t>();
+  const bool interrupted = s["interrupted"].get<bool>();
   std::cout << fmt::format(
       "{} frames, {:.1f} m in {:.1f} s ({:.1f}x real time), {:.1f} ms/frame median ({:.1f} p95), CPU {:.0f} "
       "%, "
-      "peak {:.0f} MiB; loops: {} proposed, {} accepted -> {}\n",
+      "peak {:.0f} MiB; loops: {} proposed, {} accepted{}{} -> {}\n",
       s["frames"].get<std::size_t>(), s["length_m"].get<double>(), s["wall_time_s"].get<double>(),
       s["real_time_factor"].get<double>(), s["ms_per_frame"]["median"].get<double>(),
       s["ms_per_frame"]["p95"].get<double>(), s["cpu_percent"].get<double>(),
       s["peak_memory_mib"].get<double>(), s["loops"]["proposed"].get<std::size_t>(),
-      s["loops"]["accepted"].get<std::size_t>(), o.out);
+      s["loops"]["accepted"].get<std::size_t>(),
+      skipped > 0 ? fmt::format("; {} skipped, {} by prediction only", skipped,
+                                s["predicted_only"].get<std::size_t>())
+                  : "",
+      interrupted ? "; interrupted" : "", o.out);
   if (o.report) std::cout << "report: " << report::write_report_for_dir(o.out, o.gt).string() << "\n";
-  return 0;
+  return interrupted ? kInterruptedExit : 0;
 }
 
 }  // namespace
@@ -108,6 +136,11 @@ Runner register_run(CLI::App& app) {
       ->needs(report_flag);
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
+  sub->footer(
+      "Unusable scans (unreadable, empty, too few points, another sensor's, a stamp not after the last) "
+      "are skipped with a warning and get no pose; summary.json counts them under \"skipped\".\n"
+      "Ctrl-C (SIGINT) stops after the current scan, writes every output for the scans so far "
+      "(summary.json: \"interrupted\": true) and exits 130; a second Ctrl-C exits at once.");
   return [o, sensor] {
     o->sensor_given = sensor->count() > 0;
     return run_command(*o);

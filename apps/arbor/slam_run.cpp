@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <vector>
 
+#include "arbor/frontend/scan_check.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/g2o.hpp"
@@ -54,37 +58,119 @@ struct FrameStats {
   }
 };
 
+// One line per distinct problem on stderr, not one per scan: a kind (the message without its
+// numbers) is printed the 1st, 10th, 100th, ... time, with the count, and flush() prints the
+// totals of the kinds that were held back.
+class WarningLog {
+ public:
+  void warn(std::size_t frame, const std::string& message) {
+    std::size_t& n = counts_[kind_of(message)];
+    ++n;
+    if (n != next_print(n)) return;
+    std::cerr << fmt::format("arbor: warning: frame {}: {}{}\n", frame, message,
+                             n > 1 ? fmt::format(" ({} times so far)", n) : "");
+  }
+  void flush() const {
+    for (const auto& [kind, n] : counts_)
+      if (n > 1 && n != next_print(n))
+        std::cerr << fmt::format("arbor: warning: {} times in all: {}\n", n, kind);
+  }
+
+ private:
+  static std::size_t next_print(std::size_t n) {
+    std::size_t p = 1;
+    while (p * 10 <= n) p *= 10;
+    return p;
+  }
+  static std::string kind_of(const std::string& message) {
+    std::string k;
+    for (char c : message)
+      if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.') k += c;
+    return k;
+  }
+  std::map<std::string, std::size_t> counts_;
+};
+
+struct SkipCounts {
+  std::map<std::string, std::size_t> by_reason{
+      {"empty", 0},      {"too_few_points", 0}, {"stamp_not_increasing", 0},
+      {"unreadable", 0}, {"wrong_sensor", 0},   {"non_finite", 0}};
+  std::size_t total = 0, predicted_only = 0, non_finite_points = 0;
+  void skip(const std::string& reason) {
+    ++by_reason[reason];
+    ++total;
+  }
+  nlohmann::json json() const {
+    nlohmann::json j(by_reason);
+    j["total"] = total;
+    return j;
+  }
+};
+
+// Scan i ready for Slam::process, or nullopt when it is skipped (counted, warned about).
+std::optional<PointCloud> usable_scan(const io::ScanSource& seq, std::size_t i,
+                                      std::optional<double> last_stamp_s,
+                                      const frontend::LidarFrontendConfig& config, SkipCounts& skips,
+                                      WarningLog& log) {
+  const auto skip = [&](const char* reason, const std::string& why) -> std::optional<PointCloud> {
+    skips.skip(reason);
+    log.warn(i, fmt::format("skipped ({}): {}", reason, why));
+    return std::nullopt;
+  };
+  PointCloud scan;
+  try {
+    scan = seq.read(i);
+  } catch (const io::IoError& e) {
+    return skip("unreadable", e.what());
+  }
+  if (!std::isfinite(scan.stamp_s)) return skip("non_finite", "non-finite stamp");
+  if (last_stamp_s && !(scan.stamp_s > *last_stamp_s))
+    return skip("stamp_not_increasing", fmt::format("stamp {:.6f} s is not after the last scan's ({:.6f} s)",
+                                                    scan.stamp_s, *last_stamp_s));
+  const frontend::ScanCheck check = frontend::check_scan(scan, config.sensor, config.scan_check);
+  if (check.problem != frontend::ScanProblem::None)
+    return skip(frontend::to_string(check.problem), check.message);
+  if (check.non_finite_points > 0) {
+    skips.non_finite_points += check.non_finite_points;
+    log.warn(i, fmt::format("dropped {} points with a NaN/Inf coordinate", check.non_finite_points));
+    return frontend::drop_non_finite(scan);
+  }
+  return scan;
+}
+
 // One row per proposal; the registration's columns stay empty when it did not run (gated).
 std::string loops_csv(const std::vector<pipeline::LoopRecord>& loops) {
+  // injected / forced: candidates put in on purpose (pipeline/loop_injection.hpp), forced ones
+  // accepted without registration.
   std::string s =
       "query,match,query_stamp_s,match_stamp_s,distance,gated,registered,fitness,alternative_fitness,"
-      "accepted,x,"
-      "y,z,yaw_deg,registration_ms\n";
+      "accepted,x,y,z,yaw_deg,registration_ms,injected,forced\n";
   for (const auto& l : loops) {
     s += fmt::format("{},{},{:.6f},{:.6f},{:.6f},{},{},", l.query, l.match, l.query_stamp_s, l.match_stamp_s,
                      l.distance, l.gated ? 1 : 0, l.registered ? 1 : 0);
     if (!l.registered) {
-      s += ",,0,,,,,\n";
+      s += fmt::format(",,{},,,,,,{},{}\n", l.accepted ? 1 : 0, l.injected ? 1 : 0, l.forced ? 1 : 0);
       continue;
     }
     const Eigen::Vector3d t = l.T_match_query.translation();
     const double yaw = std::atan2(l.T_match_query.linear()(1, 0), l.T_match_query.linear()(0, 0));
-    s +=
-        fmt::format("{:.6g},{:.6g},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f}\n", l.fitness, l.alternative_fitness,
-                    l.accepted ? 1 : 0, t.x(), t.y(), t.z(), yaw * 180.0 / M_PI, l.registration_ms);
+    s += fmt::format("{:.6g},{:.6g},{},{:.4f},{:.4f},{:.4f},{:.3f},{:.1f},{},{}\n", l.fitness,
+                     l.alternative_fitness, l.accepted ? 1 : 0, t.x(), t.y(), t.z(), yaw * 180.0 / M_PI,
+                     l.registration_ms, l.injected ? 1 : 0, l.forced ? 1 : 0);
   }
   return s;
 }
 
 nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam, const FrameStats& f,
-                            const Trajectory& traj, double wall_s, double cpu_percent,
-                            const fs::path& input) {
+                            const Trajectory& traj, double wall_s, double cpu_percent, const fs::path& input,
+                            const SkipCounts& skips, bool interrupted) {
   const double n = std::max<double>(1.0, static_cast<double>(f.ms.size()));
   double mean = 0.0;
   for (double m : f.ms) mean += m;
   const auto& s = f.stage_sum;
-  std::size_t gated = 0, registered = 0, accepted = 0;
+  std::size_t gated = 0, registered = 0, accepted = 0, injected = 0;
   for (const auto& l : slam.loops()) {
+    injected += l.injected;
     gated += l.gated;
     registered += l.registered;
     accepted += l.accepted;
@@ -120,12 +206,17 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
             {"optimization", f.optimization_ms / n}}},
           {"loops",
            {{"proposed", slam.loops().size()},
+            {"injected", injected},
             {"gated", gated},
             {"registered", registered},
             {"accepted", accepted},
             {"optimizations", slam.optimizations()},
             {"slowest_keyframe_ms", f.max_loop_ms}}},
-          {"warnings", f.warnings}};
+          {"warnings", f.warnings},
+          {"skipped", skips.json()},
+          {"predicted_only", skips.predicted_only},
+          {"non_finite_points_dropped", skips.non_finite_points},
+          {"interrupted", interrupted}};
 }
 
 }  // namespace
@@ -161,15 +252,31 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   const std::size_t frames = o.max_frames > 0 ? std::min(o.max_frames, seq.size()) : seq.size();
   Progress progress(o.mode, frames);
   const CpuMeter meter;
+  SkipCounts skips;
+  WarningLog log;
+  std::optional<double> last_stamp_s;
+  bool interrupted = false;
   for (std::size_t i = 0; i < frames; ++i) {
-    const PointCloud scan = seq.read(i);
-    const CpuMeter frame_clock;
-    const pipeline::SlamFrameResult r = slam.process(scan);
-    stats.add(r, 1e3 * frame_clock.wall_s());
-    for (const auto& w : r.frontend.warnings)
-      std::cerr << fmt::format("arbor: warning: frame {}: {}\n", i, w);
+    if (o.stop && *o.stop) {
+      interrupted = true;
+      break;
+    }
+    const std::optional<PointCloud> scan = usable_scan(seq, i, last_stamp_s, config.frontend, skips, log);
     if (o.progress) progress.update(i + 1);
+    if (!scan) continue;
+    const CpuMeter frame_clock;
+    const pipeline::SlamFrameResult r = slam.process(*scan);
+    last_stamp_s = scan->stamp_s;
+    stats.add(r, 1e3 * frame_clock.wall_s());
+    skips.predicted_only += r.frontend.predicted_only;
+    for (const auto& w : r.frontend.warnings) log.warn(i, w);
   }
+  log.flush();
+  if (stats.ms.empty())
+    throw io::FormatError(
+        seq.name(), "",
+        interrupted ? std::string("interrupted before the first scan was processed")
+                    : fmt::format("no usable scan: all {} were skipped (see the warnings)", skips.total));
   slam.finish();
   const double wall_s = meter.wall_s(), cpu = meter.cpu_percent();
   if (o.progress) progress.finish();
@@ -185,7 +292,8 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
   io::write_frontend_config(out / "config.yaml", config.frontend);
-  result.summary = summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.name());
+  result.summary =
+      summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.name(), skips, interrupted);
   write_json_file(out / "summary.json", result.summary);
   return result;
 }

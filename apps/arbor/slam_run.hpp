@@ -1,6 +1,7 @@
 #pragma once
 // One SLAM run over a scan source, shared by `arbor run` and `arbor compare`: the pipeline in one
 // mode, its outputs written into a folder, and the figures the paper's Table 1 reports.
+#include <csignal>
 #include <cstddef>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -18,6 +19,9 @@ struct SlamRunOptions {
   std::string mode;            ///< the name recorded in the outputs (loam, lego, sc-ndt-icp, or custom)
   std::size_t max_frames = 0;  ///< 0: all
   bool progress = true;
+  /// Set (by a signal handler) to stop after the current scan: the run then finishes as if the
+  /// source had ended there, and summary.json says "interrupted": true. nullptr: never.
+  const volatile std::sig_atomic_t* stop = nullptr;
 };
 
 struct SlamRunResult {
@@ -38,7 +42,14 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
 
 /// Runs the pipeline over `seq` (a scan directory or a bag topic) and writes into `out` (created):
 /// trajectory.txt / trajectory_tum.txt (corrected), odometry.txt (the front end alone), map.pcd / map.ply,
-/// graph.g2o, loops.csv, config.yaml (the front end's) and summary.json (last).
+/// graph.g2o, loops.csv, config.yaml (the front end's) and summary.json (last), each through an
+/// io::AtomicFile (a kill never leaves half a file).
+/// A scan that cannot be used is skipped with a warning and gets no pose: unreadable (an io error,
+/// the message names the file), a stamp that is non-finite or not after the last processed one, or
+/// one that fails frontend::check_scan (empty, too few points, another sensor). Non-finite points
+/// are dropped. summary.json counts them under "skipped" by reason; "predicted_only" counts the
+/// scans the front end could not register (pose = constant-velocity prediction). Warnings are
+/// rate-limited per kind. Throws io::FormatError naming the source when no scan was usable.
 SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config,
                        const std::filesystem::path& out, const SlamRunOptions& options);
 

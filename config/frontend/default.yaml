@@ -12,6 +12,13 @@ deskew: true                  # deskew scans that carry per-point times at const
 deskew_planar_only: true      # deskew with the planar motion only (x, y, yaw): roll, pitch, z are vibration
 deskew_velocity_window: 10    # deskew velocity = mean over this many past scans (>= 1)
 min_odometry_features: 20     # fewer sharp + flat points: keep the constant-velocity guess, warn
+max_prediction_gap_s: 1       # a longer stamp gap (clock jump, dropout) is not extrapolated, s
+
+scan_check:                   # a scan failing these is skipped with a warning (counted in summary.json)
+  min_points: 100             # fewer finite points: too_few_points
+  max_beam_offset: 0.3        # median elevation offset from the sensor's beams, in beam spacings: wrong_sensor
+  max_outside_fraction: 0.1   # fraction of points outside the beam table: wrong_sensor
+  min_beams_hit: 0.6          # fraction of the spanned beams with points, below it: wrong_sensor
 
 projection:
   threads: 0                  # range-image projection: 0 = all cores, 1 = serial, n = n threads

@@ -106,6 +106,8 @@ LidarFrontendConfig every_field_changed() {
   c.deskew_planar_only = false;
   c.deskew_velocity_window = 4;
   c.min_odometry_features = 35;
+  c.max_prediction_gap_s = 2.5;
+  c.scan_check = {50, 0.4, 0.2, 0.5};
   return c;
 }
 
@@ -137,7 +139,7 @@ TEST(FrontendYaml, EveryFieldChangedReadsBackEqual) {
   const std::set<std::string> keys = key_paths(frontend_config_to_yaml(LidarFrontendConfig{}));
   const std::vector<std::string> differ = frontend_config_differences(LidarFrontendConfig{}, changed);
   EXPECT_EQ(std::set<std::string>(differ.begin(), differ.end()), keys);
-  EXPECT_EQ(keys.size(), 110u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
+  EXPECT_EQ(keys.size(), 115u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
 
   const fs::path file = test::scratch_dir("frontend_yaml_round_trip") / "changed.yaml";
   write_frontend_config(file, changed);
@@ -169,7 +171,8 @@ TEST(FrontendYaml, ConfigStructsHaveOnlyTheFieldsTheFileKnows) {
   EXPECT_EQ(sizeof(frontend::OdometryConfig), 216u) << "OdometryConfig" << hint;
   EXPECT_EQ(sizeof(frontend::LocalMapConfig), 32u) << "LocalMapConfig" << hint;
   EXPECT_EQ(sizeof(frontend::MappingConfig), 272u) << "MappingConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 760u) << "LidarFrontendConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 32u) << "ScanCheckConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 800u) << "LidarFrontendConfig" << hint;
 }
 
 TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {
@@ -256,7 +259,7 @@ TEST(FrontendYaml, UnknownKeysNameTheKeyAndLine) {
        "unknown key; expected one of: max_iterations, reassociate_every, min_residuals"},
       {"deskew: true\nodometri:\n  passes: 2\n", "key odometri (line 2)",
        "expected one of: sensor, deskew, deskew_planar_only, deskew_velocity_window, min_odometry_features, "
-       "projection, ground, segmentation, features, odometry, mapping"},
+       "max_prediction_gap_s, scan_check, projection, ground, segmentation, features, odometry, mapping"},
       {"mapping:\n  local_map:\n    radius: 3\n", "key mapping.local_map.radius (line 3)",
        "expected one of: radius_m, max_keyframes"},
       {"mapping:\n  min_feature: 3\n", "key mapping.min_feature (line 2)",

@@ -57,6 +57,9 @@ void LidarFrontendConfig::validate() const {
   if (deskew_velocity_window < 1)
     throw std::invalid_argument("frontend.deskew_velocity_window: must be >= 1");
   if (min_odometry_features < 0) throw std::invalid_argument("frontend.min_odometry_features: must be >= 0");
+  if (!(max_prediction_gap_s > 0.0))
+    throw std::invalid_argument("frontend.max_prediction_gap_s: must be > 0");
+  scan_check.validate();
 }
 
 LidarFrontend::LidarFrontend(const LidarFrontendConfig& config)
@@ -99,9 +102,10 @@ void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
   out.timings.features_ms = sw.lap_ms();
 }
 
-Eigen::Isometry3d LidarFrontend::odometry_increment(const FeatureSet& curr, double dt_s,
-                                                    FrontendResult& out) {
+Eigen::Isometry3d LidarFrontend::odometry_increment(const FeatureSet& curr, double dt_s, FrontendResult& out,
+                                                    bool& predicted) {
   const Eigen::Isometry3d guess = scaled_motion(last_increment_, last_dt_s_, dt_s);
+  predicted = true;
   const auto need = static_cast<std::size_t>(config_.min_odometry_features);
   if (count_odometry_features(curr) < need || count_odometry_features(prev_features_) < need) {
     out.warnings.push_back("odometry: too few features (" + std::to_string(count_odometry_features(curr)) +
@@ -114,6 +118,7 @@ Eigen::Isometry3d LidarFrontend::odometry_increment(const FeatureSet& curr, doub
     out.warnings.push_back("odometry: non-finite result, constant-velocity prediction");
     return guess;
   }
+  predicted = false;
   return odo.T_prev_curr;
 }
 
@@ -124,6 +129,18 @@ Eigen::Isometry3d LidarFrontend::sweep_motion() const {
   if (!(span_s > 0.0)) return Eigen::Isometry3d::Identity();
   const Vector6d xi = se3_log(history_.front().second.inverse() * history_.back().second) / span_s;
   return se3_exp(xi * period);
+}
+
+double LidarFrontend::prediction_dt(double stamp_s, FrontendResult& out) {
+  const double dt_s = stamp_s - last_stamp_s_;
+  if (dt_s <= config_.max_prediction_gap_s) return dt_s;
+  out.warnings.push_back("stamp gap of " + std::to_string(dt_s) + " s (> max_prediction_gap_s " +
+                         std::to_string(config_.max_prediction_gap_s) + "): predicted as one scan's motion");
+  // The deskew velocity over a window across the gap would be near zero: start it afresh.
+  const std::pair<double, Eigen::Isometry3d> last = history_.back();
+  history_.clear();
+  history_.push_back(last);
+  return last_dt_s_ > 0.0 ? last_dt_s_ : config_.sensor.scan_period_s();
 }
 
 FrontendResult LidarFrontend::process(const PointCloud& scan) {
@@ -138,9 +155,10 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   out.surf_features = features.less_flat.size();
 
   Stopwatch sw;
-  const double dt_s = scans_ == 0 ? 0.0 : scan.stamp_s - last_stamp_s_;
+  const double dt_s = scans_ == 0 ? 0.0 : prediction_dt(scan.stamp_s, out);
   Eigen::Isometry3d increment = Eigen::Isometry3d::Identity();
-  if (scans_ > 0) increment = odometry_increment(features, dt_s, out);
+  bool odometry_predicted = false;
+  if (scans_ > 0) increment = odometry_increment(features, dt_s, out, odometry_predicted);
   out.timings.odometry_ms = sw.lap_ms();
 
   // Transform fusion: the last mapped pose composed with the odometry since then.
@@ -151,6 +169,7 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
 
   out.T_world_lidar = mapped.T_world_lidar;
   out.mapped = mapped.registered && scans_ > 0;
+  out.predicted_only = odometry_predicted && !mapped.registered;
   out.is_keyframe = mapped.is_keyframe;
   out.mapping_iterations = mapped.iterations;
   out.mapping_correspondences = mapped.correspondences;

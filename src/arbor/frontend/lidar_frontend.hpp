@@ -17,6 +17,7 @@
 #include "arbor/frontend/mapping.hpp"
 #include "arbor/frontend/odometry.hpp"
 #include "arbor/frontend/range_image.hpp"
+#include "arbor/frontend/scan_check.hpp"
 #include "arbor/frontend/segmentation.hpp"
 #include "arbor/frontend/sensor_config.hpp"
 
@@ -46,6 +47,12 @@ struct LidarFrontendConfig {
   /// Fewer sharp + flat points than this in the current or previous scan: the odometry keeps the
   /// constant-velocity guess and a warning is raised.
   int min_odometry_features = 20;
+  /// A stamp gap longer than this (a clock jump, or a long dropout) is not extrapolated at constant
+  /// velocity (a 30 s jump would predict 300 scans of motion): the prediction is the last scan's
+  /// increment as it was, and the velocity window restarts. Dropped frames below it are scaled. s
+  double max_prediction_gap_s = 1.0;
+  /// What a scan must be to be processed at all (the caller skips the others: see check_scan).
+  ScanCheckConfig scan_check;
   void validate() const;  ///< validates every stage config (std::invalid_argument)
 };
 
@@ -69,6 +76,9 @@ struct FrontendResult {
   Eigen::Isometry3d T_prev_curr = Eigen::Isometry3d::Identity();    ///< the odometry increment used
   bool is_keyframe = false;
   bool mapped = false;  ///< the pose was refined against the map (false: odometry / prediction only)
+  /// Neither the odometry nor the mapping could register the scan: the pose is the constant-velocity
+  /// prediction alone.
+  bool predicted_only = false;
   FrontendTimings timings;
   std::size_t edge_features = 0;    ///< less-sharp points of the scan
   std::size_t surf_features = 0;    ///< less-flat points of the scan
@@ -87,7 +97,9 @@ class LidarFrontend {
   LidarFrontend& operator=(const LidarFrontend&) = delete;
 
   /// One scan, in time order. The world frame is the LiDAR frame of the first scan. Throws
-  /// std::invalid_argument for inconsistent channels (from the stages) or a stamp that goes back.
+  /// std::invalid_argument for inconsistent channels (from the stages) or a stamp that goes back;
+  /// callers check scans with check_scan first (an empty or near-empty scan is registered by
+  /// prediction, but a scan from another sensor can throw or register garbage).
   FrontendResult process(const PointCloud& scan);
 
   const LidarFrontendConfig& config() const { return config_; }
@@ -101,7 +113,10 @@ class LidarFrontend {
   /// The scan's features into curr_features_.
   void extract(const PointCloud& scan, FrontendResult& out);
   Eigen::Isometry3d sweep_motion() const;
-  Eigen::Isometry3d odometry_increment(const FeatureSet& curr, double dt_s, FrontendResult& out);
+  Eigen::Isometry3d odometry_increment(const FeatureSet& curr, double dt_s, FrontendResult& out,
+                                       bool& predicted);
+  /// The time since the last scan that the prediction extrapolates over (see max_prediction_gap_s).
+  double prediction_dt(double stamp_s, FrontendResult& out);
 
   LidarFrontendConfig config_;
   // Each stage keeps its buffers from scan to scan: the images, labels and feature lists of a

@@ -50,7 +50,12 @@ void bind_solver(const std::string& stage, frontend::CorrespondenceConfig& edge,
 void bind_stages(LidarFrontendConfig& c, Fields& out) {
   std::string section;
   out.insert(out.end(), {ARBOR_FIELD(c, deskew), ARBOR_FIELD(c, deskew_planar_only),
-                         ARBOR_FIELD(c, deskew_velocity_window), ARBOR_FIELD(c, min_odometry_features)});
+                         ARBOR_FIELD(c, deskew_velocity_window), ARBOR_FIELD(c, min_odometry_features),
+                         ARBOR_FIELD(c, max_prediction_gap_s)});
+  section = "scan_check";
+  auto& k = c.scan_check;
+  out.insert(out.end(), {ARBOR_FIELD(k, min_points), ARBOR_FIELD(k, max_beam_offset),
+                         ARBOR_FIELD(k, max_outside_fraction), ARBOR_FIELD(k, min_beams_hit)});
   section = "projection";
   out.push_back(ARBOR_FIELD(c.projection, threads));
   section = "ground";
