@@ -30,7 +30,7 @@ bench-deps:
 	@bash scripts/install-deps.sh --bench
 
 bench: bench-deps configure
-	@cmake --build $(BUILD_DIR) -j$(JOBS)
+	@cmake --build $(BUILD_DIR) -j$(JOBS) --target all bench_all
 	@bash scripts/bench.sh $(BUILD_DIR) $(DATA_DIR)
 
 # The full serpentine route in the three modes (35 min, 20 GB under BENCH_DIR).

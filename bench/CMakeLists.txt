@@ -1,7 +1,11 @@
+# The benchmarks are built on demand (`make bench`, target bench_all), not by `make test`, whose
+# time budget they would spend on code no test runs.
 file(GLOB _bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_custom_target(bench_all)
 foreach(src ${_bench_sources})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+  add_executable(${name} EXCLUDE_FROM_ALL ${src})
+  add_dependencies(bench_all ${name})
   target_link_libraries(${name} PRIVATE arbor::io arbor::eval arbor::sim arbor::frontend arbor::registration arbor::loop
                                         benchmark::benchmark arbor_warnings)
   target_compile_definitions(${name} PRIVATE ARBOR_DATA_DIR="${ARBOR_DATA_DIR}")

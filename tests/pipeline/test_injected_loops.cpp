@@ -177,15 +177,17 @@ std::size_t accepted_detected(const std::vector<LoopRecord>& loops) {
   return n;
 }
 
-TEST_F(InjectedLoopsOnShortRoute, WrongRowAndRandomCandidatesAreRejected) {
-  const PipelineRun &clean = runs_[0], &run = runs_[1];
+// One test for both checks: ctest runs every test in its own process, and the suite's set-up
+// (simulation and three pipelines, ~1.5 min) would otherwise run once per test.
+void expect_rejected(const PipelineRun& clean, const PipelineRun& run,
+                     const std::map<Pair, FalseKind>& kinds) {
   // The clean run closes its loops, else there is nothing for a false one to spoil.
   ASSERT_GE(accepted_detected(clean.loops), 2u);
   std::map<FalseKind, std::size_t> injected, rejected;
   for (const LoopRecord& l : run.loops) {
     if (!l.injected) continue;
     EXPECT_FALSE(l.forced);
-    const FalseKind kind = kinds_.at({l.query, l.match});
+    const FalseKind kind = kinds.at({l.query, l.match});
     ++injected[kind];
     rejected[kind] += l.registered && !l.accepted;
     EXPECT_TRUE(l.registered && !l.gated) << l.query << "-" << l.match;
@@ -201,8 +203,7 @@ TEST_F(InjectedLoopsOnShortRoute, WrongRowAndRandomCandidatesAreRejected) {
   EXPECT_LE(run.ape_rmse_m, 1.1 * clean.ape_rmse_m);
 }
 
-TEST_F(InjectedLoopsOnShortRoute, ForcedFalseLoopsAreHeldByTheCauchyKernel) {
-  const PipelineRun &clean = runs_[0], &run = runs_[2];
+void expect_held_by_the_kernel(const PipelineRun& clean, const PipelineRun& run, const sim::RobotPath& path) {
   std::size_t forced = 0, loop_edges = 0, clean_loop_edges = 0;
   for (const LoopRecord& l : run.loops) {
     if (!l.injected) continue;
@@ -226,10 +227,21 @@ TEST_F(InjectedLoopsOnShortRoute, ForcedFalseLoopsAreHeldByTheCauchyKernel) {
     robust.push_back(run.graph.node(k).pose);
     plain.push_back(g.node(k).pose);
   }
-  const double robust_m = ape_rmse(run.keyframe_stamps_s, robust, *path_);
-  const double plain_m = ape_rmse(run.keyframe_stamps_s, plain, *path_);
+  const double robust_m = ape_rmse(run.keyframe_stamps_s, robust, path);
+  const double plain_m = ape_rmse(run.keyframe_stamps_s, plain, path);
   std::printf("keyframe APE RMSE with the forced loops, m: Cauchy %.4f, no kernel %.4f\n", robust_m, plain_m);
   EXPECT_GT(plain_m, 2.0 * robust_m);
+}
+
+TEST_F(InjectedLoopsOnShortRoute, FalseCandidatesAreRejectedAndForcedOnesHeldByTheCauchyKernel) {
+  {
+    SCOPED_TRACE("wrong-row and random candidates through verification");
+    expect_rejected(runs_[0], runs_[1], kinds_);
+  }
+  {
+    SCOPED_TRACE("false loops forced into the graph");
+    expect_held_by_the_kernel(runs_[0], runs_[2], *path_);
+  }
 }
 
 TEST(LoopInjection, ConfigAndGenerators) {
