@@ -53,12 +53,7 @@ fs::path scan_file(const fs::path& rec, std::size_t i) { return rec / "pcd" / sc
 PointCloud subset(const PointCloud& c, const std::vector<std::size_t>& keep) {
   PointCloud out;
   out.stamp_s = c.stamp_s;
-  for (std::size_t i : keep) {
-    out.points.push_back(c.points[i]);
-    if (c.has_intensity()) out.intensity.push_back(c.intensity[i]);
-    if (c.has_ring()) out.ring.push_back(c.ring[i]);
-    if (c.has_time()) out.time_s.push_back(c.time_s[i]);
-  }
+  for (std::size_t i : keep) out.push_back_from(c, i);
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;
   return out;

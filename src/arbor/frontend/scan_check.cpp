@@ -147,11 +147,7 @@ PointCloud drop_non_finite(const PointCloud& scan) {
   PointCloud out;
   out.stamp_s = scan.stamp_s;
   for (std::size_t i = 0; i < scan.size(); ++i) {
-    if (!scan.points[i].allFinite()) continue;
-    out.points.push_back(scan.points[i]);
-    if (scan.has_intensity()) out.intensity.push_back(scan.intensity[i]);
-    if (scan.has_ring()) out.ring.push_back(scan.ring[i]);
-    if (scan.has_time()) out.time_s.push_back(scan.time_s[i]);
+    if (scan.points[i].allFinite()) out.push_back_from(scan, i);
   }
   out.width = static_cast<std::uint32_t>(out.points.size());
   out.height = 1;
