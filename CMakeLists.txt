@@ -20,9 +20,18 @@ option(ARBOR_WERROR "Treat warnings as errors (on by default in CI)" ${_werror_d
 option(ARBOR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARBOR_BUILD_BENCH "Build the benchmarks" ON)
 option(ARBOR_FUZZ "Build the libFuzzer targets in fuzz/ (clang; use scripts/fuzz.sh)" OFF)
+option(ARBOR_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# Test timeouts are multiplied by this (the sanitizers slow the end-to-end tests 9-19x).
+set(ARBOR_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplier of every test's timeout")
+if(ARBOR_SANITIZE)
+  # Every target (libraries, apps, tests, the ROS node) is instrumented, so a bad access anywhere in
+  # the project aborts the test that made it. UB is not recoverable: the first report fails the test.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
-if(CCACHE_PROGRAM)
+if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 

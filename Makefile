@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps bench-deps configure build test demo bench bench-serpentine format format-check clean
+.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine format format-check clean
 
 all: build
 
@@ -22,6 +22,16 @@ build: deps configure
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
+
+# The whole suite under AddressSanitizer + UndefinedBehaviorSanitizer (+ LeakSanitizer), in its own
+# build dir: ~30 min to build and ~1 h to run on 2 cores (the end-to-end tests run 9-19x slower, so
+# their timeouts are x10). Too long for `make test`; see README "Sanitizers".
+SAN_BUILD_DIR ?= build-sanitize
+test-sanitize: deps
+	@cmake -S . -B $(SAN_BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DARBOR_SANITIZE=ON -DARBOR_TEST_TIMEOUT_SCALE=10 \
+	  -DARBOR_DATA_DIR=$(DATA_DIR) >/dev/null
+	@cmake --build $(SAN_BUILD_DIR) -j$(JOBS)
+	@cd $(SAN_BUILD_DIR) && ctest --output-on-failure -j$(JOBS)
 
 demo: build
 	@bash scripts/demo.sh $(ARBOR) $(DATA_DIR) $(DEMO_DIR)

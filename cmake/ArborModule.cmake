@@ -25,5 +25,6 @@ function(arbor_test name)
   add_executable(test_${name} ${_sources})
   target_link_libraries(test_${name} PRIVATE ${ARG_DEPS} arbor_test_support GTest::gtest GTest::gtest_main
                                              arbor_warnings)
-  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  math(EXPR _timeout "600 * ${ARBOR_TEST_TIMEOUT_SCALE}")
+  gtest_discover_tests(test_${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${_timeout} LABELS ${name})
 endfunction()

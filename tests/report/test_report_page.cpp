@@ -3,8 +3,11 @@
 // computed, and the 3D viewer embeds the thinned map with three.js inlined.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
-#include <regex>
+#include <optional>
+#include <string>
 
 #include "arbor/io/error.hpp"
 #include "report/base64.hpp"
@@ -176,6 +179,23 @@ TEST(ReportPage, CompareDirWithoutTable1FindsModeFoldersInThePapersOrder) {
   EXPECT_NE(page.find("No ground truth"), std::string::npos);
 }
 
+// The base64 text of the page's JSON string field "key", when it is one. (Not std::regex: libstdc++
+// matches a repetition by recursion, one stack frame per character, and a map of a few thousand
+// points overflowed the stack under AddressSanitizer.)
+std::optional<std::string> base64_field(const std::string& html, const std::string& key) {
+  const std::string open = "\"" + key + "\":\"";
+  const std::size_t start = html.find(open);
+  if (start == std::string::npos) return std::nullopt;
+  const std::size_t first = start + open.size(), end = html.find('"', first);
+  if (end == std::string::npos) return std::nullopt;
+  std::string text = html.substr(first, end - first);
+  const bool base64 = std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '+' || c == '/' || c == '=';
+  });
+  if (!base64) return std::nullopt;
+  return text;
+}
+
 TEST(ReportViewer, EmbedsTheThinnedMapAsBase64Floats) {
   const PointCloud map = test::slope_map(2000);
   report::ViewerInput v;
@@ -186,12 +206,12 @@ TEST(ReportViewer, EmbedsTheThinnedMapAsBase64Floats) {
   v.tracks.push_back({"lego", "#1f77b4", {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()}});
   const std::string html = report::viewer_html(v);
   EXPECT_NE(html.find("500 of 2000 points"), std::string::npos);
-  std::smatch points;
-  ASSERT_TRUE(std::regex_search(html, points, std::regex("\"points\":\"([A-Za-z0-9+/=]*)\"")));
-  EXPECT_EQ(points[1].length(), 4 * ((500 * 12 + 2) / 3));  // 500 x, y, z float32
-  std::smatch intensity;
-  ASSERT_TRUE(std::regex_search(html, intensity, std::regex("\"intensity\":\"([A-Za-z0-9+/=]*)\"")));
-  EXPECT_EQ(intensity[1].length(), 4 * ((500 + 2) / 3));  // one byte per point
+  const std::optional<std::string> points = base64_field(html, "points");
+  ASSERT_TRUE(points);
+  EXPECT_EQ(points->size(), 4 * ((500 * 12 + 2) / 3));  // 500 x, y, z float32
+  const std::optional<std::string> intensity = base64_field(html, "intensity");
+  ASSERT_TRUE(intensity);
+  EXPECT_EQ(intensity->size(), 4 * ((500 + 2) / 3));  // one byte per point
 }
 
 TEST(ReportViewer, WithoutThreeJsThePageSaysSoInsteadOfAViewer) {
