@@ -20,6 +20,7 @@ option(ARBOR_WERROR "Treat warnings as errors (on by default in CI)" ${_werror_d
 option(ARBOR_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ARBOR_BUILD_BENCH "Build the benchmarks" ON)
 option(ARBOR_FUZZ "Build the libFuzzer targets in fuzz/ (clang; use scripts/fuzz.sh)" OFF)
+option(ARBOR_UNITY_TESTS "Compile the test executables as unity builds (faster)" ON)
 option(ARBOR_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 # Test timeouts are multiplied by this (the sanitizers slow the end-to-end tests 9-19x).
 set(ARBOR_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplier of every test's timeout")

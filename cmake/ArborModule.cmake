@@ -23,6 +23,13 @@ function(arbor_test name)
     return()
   endif()
   add_executable(test_${name} ${_sources})
+  # Unity build: the test files of a folder compiled a few at a time, so gtest, Eigen and the
+  # module headers are parsed once per batch, not once per file (the tests are 60 % of the build).
+  # File-local helpers must therefore have distinct names within a folder (shared ones live in
+  # tests/support/). -DARBOR_UNITY_TESTS=OFF compiles them one by one.
+  if(ARBOR_UNITY_TESTS)
+    set_target_properties(test_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
   target_link_libraries(test_${name} PRIVATE ${ARG_DEPS} arbor_test_support GTest::gtest GTest::gtest_main
                                              arbor_warnings)
   math(EXPR _timeout "600 * ${ARBOR_TEST_TIMEOUT_SCALE}")

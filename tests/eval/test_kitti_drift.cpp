@@ -7,12 +7,13 @@
 
 #include "arbor/core/se3.hpp"
 #include "arbor/eval/kitti_drift.hpp"
+#include "test_constants.hpp"
 
 namespace arbor::eval {
 namespace {
 
 using Poses = std::vector<Eigen::Isometry3d>;
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 Poses random_drive(std::mt19937& rng, int n, double step_m) {
   std::normal_distribution<double> g(0.0, 1.0);

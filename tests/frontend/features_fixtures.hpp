@@ -12,10 +12,11 @@
 
 #include "arbor/frontend/features.hpp"
 #include "arbor/frontend/scan_types.hpp"
+#include "test_constants.hpp"
 
 namespace arbor::frontend::features_fixtures {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 struct Box {
   Eigen::Vector3d lo, hi;

@@ -7,6 +7,7 @@
 
 #include "arbor/core/se3.hpp"
 #include "arbor/frontend/correspondences.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace af = arbor::frontend;
@@ -14,7 +15,7 @@ using af::Vector6d;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using ::arbor::test::kDeg;
 
 Vector6d params(double roll_deg, double pitch_deg, double yaw_deg, double tx, double ty, double tz) {
   Vector6d x;

@@ -14,12 +14,13 @@
 #include "arbor/sim/route.hpp"
 #include "arbor/sim/scan_simulator.hpp"
 #include "arbor/sim/scene.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace arbor::frontend {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 struct Score {
   std::size_t tp = 0, fp = 0, fn = 0, tn = 0;

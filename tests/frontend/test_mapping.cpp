@@ -10,12 +10,13 @@
 #include "arbor/core/se3.hpp"
 #include "arbor/frontend/local_map.hpp"
 #include "arbor/frontend/mapping.hpp"
+#include "test_constants.hpp"
 
 namespace af = arbor::frontend;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 struct Wall {
   Eigen::Vector2d a, b;  // footprint end points, from z = 0 to z = 4 m

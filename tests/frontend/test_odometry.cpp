@@ -14,27 +14,28 @@
 #include "arbor/core/se3.hpp"
 #include "arbor/frontend/features.hpp"
 #include "arbor/frontend/odometry.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace af = arbor::frontend;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using ::arbor::test::kDeg;
 
-struct Wall {
+struct StreetWall {
   Eigen::Vector2d a, b;  // footprint end points; the wall spans z in [0, height]
   double height = 6.0;
 };
 
-struct World {
-  std::vector<Wall> walls;
+struct StreetWorld {
+  std::vector<StreetWall> walls;
   std::vector<Eigen::Vector2d> poles;   // vertical lines, z in [0, 4]
   std::vector<Eigen::Vector2d> hlines;  // horizontal lines along x at (y, z)
 };
 
-World street() {
-  World w;
+StreetWorld street() {
+  StreetWorld w;
   for (double x0 : {-40.0, -8.0, 22.0}) {
     w.walls.push_back({{x0, 12.0}, {x0 + 26.0, 12.0}});
     w.walls.push_back({{x0 + 5.0, -11.0}, {x0 + 27.0, -11.0}});
@@ -50,7 +51,7 @@ Eigen::Isometry3d motion(double roll_deg, double pitch_deg, double yaw_deg, doub
 }
 
 // Ray parameter of the hit with a vertical wall, or infinity.
-double hit_wall(const Wall& wall, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
+double hit_wall(const StreetWall& wall, const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
   const Eigen::Vector2d e = wall.b - wall.a;
   const Eigen::Vector2d n(-e.y(), e.x());
   const double denom = n.dot(d.head<2>());
@@ -84,7 +85,8 @@ af::FeaturePoint feature(const Eigen::Vector3d& p, bool ground) {
   return f;
 }
 
-af::FeatureSet scan(const World& world, const Eigen::Isometry3d& T_ws, unsigned seed, double noise_m = 0.01) {
+af::FeatureSet scan(const StreetWorld& world, const Eigen::Isometry3d& T_ws, unsigned seed,
+                    double noise_m = 0.01) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> gauss(0.0, noise_m);
   auto noisy = [&](const Eigen::Vector3d& p) -> Eigen::Vector3d {
@@ -164,7 +166,7 @@ std::vector<Case> motions() {
 }  // namespace
 
 TEST(ScanToScanOdometry, RecoversKnownMotionsFromIdentity) {
-  const World world = street();
+  const StreetWorld world = street();
   const af::ScanToScanOdometry odom;
   unsigned seed = 10;
   for (const auto& c : motions()) {
@@ -184,7 +186,7 @@ TEST(ScanToScanOdometry, RecoversKnownMotionsFromIdentity) {
 }
 
 TEST(ScanToScanOdometry, RecoversTheInverseMotion) {
-  const World world = street();
+  const StreetWorld world = street();
   const af::ScanToScanOdometry odom;
   unsigned seed = 20;
   for (const auto& c : motions()) {
@@ -199,7 +201,7 @@ TEST(ScanToScanOdometry, RecoversTheInverseMotion) {
 }
 
 TEST(ScanToScanOdometry, RecoversFromAPerturbedGuess) {
-  const World world = street();
+  const StreetWorld world = street();
   const af::ScanToScanOdometry odom;
   const auto c = motions()[0];
   const auto prev = scan(world, kPrevPose, 30);
@@ -213,7 +215,7 @@ TEST(ScanToScanOdometry, RecoversFromAPerturbedGuess) {
 }
 
 TEST(ScanToScanOdometry, GroundOnlyFixesThePlanarDofAndFlagsTheEdgeStep) {
-  const World empty_world;
+  const StreetWorld empty_world;
   const af::ScanToScanOdometry odom;
   const Eigen::Isometry3d truth = motion(0.7, -0.9, 4.0, 1.0, 0.2, 0.04);
   const auto prev = scan(empty_world, kPrevPose, 40);
@@ -238,7 +240,7 @@ TEST(ScanToScanOdometry, GroundOnlyFixesThePlanarDofAndFlagsTheEdgeStep) {
 
 TEST(ScanToScanOdometry, EdgesAlongOneDirectionAreDetectedAsDegenerate) {
   // Ground plus horizontal edges along x (a corridor of kerbs and eaves): tx is unobservable.
-  World corridor;
+  StreetWorld corridor;
   corridor.hlines = {{6.0, 0.0}, {-5.0, 0.0}, {7.0, 4.0}, {-6.0, 3.0}};
   const af::ScanToScanOdometry odom;
   const Eigen::Isometry3d truth = motion(0.4, -0.3, 3.0, 0.8, 0.15, 0.02);
@@ -273,7 +275,7 @@ TEST(ScanToScanOdometry, EmptyInputIsNotConvergedAndKeepsTheGuess) {
 }
 
 TEST(ScanToScanOdometry, IgnoresNonFinitePointsAndRejectsANonFiniteGuess) {
-  const World world = street();
+  const StreetWorld world = street();
   const af::ScanToScanOdometry odom;
   const auto c = motions()[1];
   const auto prev = scan(world, kPrevPose, 70);
@@ -293,7 +295,7 @@ TEST(ScanToScanOdometry, IgnoresNonFinitePointsAndRejectsANonFiniteGuess) {
 }
 
 TEST(ScanToScanOdometry, ParallelSearchGivesTheSerialResult) {
-  const World world = street();
+  const StreetWorld world = street();
   const auto c = motions()[0];
   const auto prev = scan(world, kPrevPose, 80);
   const auto curr = scan(world, kPrevPose * c.T_prev_curr, 81);
@@ -310,7 +312,7 @@ TEST(ScanToScanOdometry, ParallelSearchGivesTheSerialResult) {
 }
 
 TEST(ScanToScanOdometry, PlanesInTheEdgeStepStillRecoverTheMotion) {
-  const World world = street();
+  const StreetWorld world = street();
   af::OdometryConfig config;
   config.edge_step_plane_stride = 3;
   const af::ScanToScanOdometry odom(config);

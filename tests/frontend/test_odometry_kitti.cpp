@@ -17,13 +17,14 @@
 #include "arbor/io/kitti_bin.hpp"
 #include "arbor/io/kitti_calib.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace af = arbor::frontend;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using ::arbor::test::kDeg;
 
 struct KittiOdometryRun {
   std::vector<double> translation_error_m;  ///< per frame pair, |t| of inv(gt) * est

@@ -12,12 +12,13 @@
 #include "arbor/io/kitti_bin.hpp"
 #include "arbor/sim/lidar_model.hpp"
 #include "arbor/sim/scan_simulator.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace arbor::frontend {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 std::filesystem::path kitti_scan(const std::string& seq, int frame) {
   char name[16];

@@ -18,12 +18,13 @@
 #include "arbor/sim/route.hpp"
 #include "arbor/sim/scan_simulator.hpp"
 #include "arbor/sim/scene.hpp"
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace arbor::frontend {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 RangeImage blank_image(int rows, int cols, double beam_gap_deg) {
   RangeImage image;

@@ -8,6 +8,7 @@
 #include "arbor/io/gnss.hpp"
 #include "arbor/io/kitti_calib.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "json_support.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -15,11 +16,7 @@ namespace {
 
 std::string traj(const std::string& name) { return (test::data_dir() / "trajectories" / name).string(); }
 
-std::size_t count_lines(const std::string& s) {
-  std::size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using test::count_lines;
 
 TEST(CliEval, KittiOrbPrintsEveryFigureAndWritesJson) {
   const auto dir = test::scratch_dir("cli_eval_json");
@@ -92,10 +89,7 @@ TEST(CliEval, MismatchedCountsWithoutStampsFailCleanly) {
   EXPECT_EQ(count_lines(r.err), 1u) << r.err;
 }
 
-nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
+using test::read_json;
 
 // GNSS ground truth, as the paper scored against GNSS-RTK: the KITTI 00 ground-truth positions
 // written as lat/lon/alt around the paper's vineyard must score the same trajectory (as a TUM

@@ -10,11 +10,7 @@
 namespace arbor {
 namespace {
 
-std::size_t count_lines(const std::string& s) {
-  std::size_t n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
+using test::count_lines;
 
 struct BadFile {
   std::string name;

@@ -17,6 +17,7 @@
 
 #include "arbor/io/trajectory_io.hpp"
 #include "cli_expect.hpp"
+#include "json_support.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -25,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using Table = std::vector<std::vector<std::string>>;
 
-std::string simulate(const fs::path& out, const std::string& extra) {
+std::string simulate_recording(const fs::path& out, const std::string& extra) {
   return test::arbor_binary() + " simulate --scene vineyard --route short --every 10 --no-world --out " +
          out.string() + " " + extra;
 }
@@ -49,7 +50,7 @@ void write_drifted_estimate(const fs::path& gt_file, const fs::path& est_file) {
   io::write_kitti_trajectory(est_file, est);
 }
 
-Table read_csv(const fs::path& file) {
+Table read_table(const fs::path& file) {
   std::ifstream in(file);
   Table rows;
   for (std::string line; std::getline(in, line);) {
@@ -62,10 +63,7 @@ Table read_csv(const fs::path& file) {
   return rows;
 }
 
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
+using test::read_json;
 
 std::size_t column(const Table& t, const std::string& name) {
   for (std::size_t i = 0; i < t.at(0).size(); ++i)
@@ -76,7 +74,7 @@ std::size_t column(const Table& t, const std::string& name) {
 
 // What holds for any run: the counts of the summary, the table of loops and the curves agree.
 void expect_consistent(const fs::path& out, const nlohmann::json& s) {
-  const Table rows = read_csv(out / "loops.csv");
+  const Table rows = read_table(out / "loops.csv");
   ASSERT_EQ(rows.size(), s["proposals"].get<std::size_t>() + 1);
   for (const auto& row : rows) ASSERT_EQ(row.size(), rows[0].size());
   const double threshold = s["threshold"];
@@ -119,7 +117,7 @@ void expect_consistent(const fs::path& out, const nlohmann::json& s) {
       EXPECT_TRUE(r["after_verification"].is_null());
     }
     // The curve counts one more proposal per step, up to all of them.
-    const Table pr = read_csv(out / ("pr_R" + std::to_string(r["radius_m"].get<int>()) + ".csv"));
+    const Table pr = read_table(out / ("pr_R" + std::to_string(r["radius_m"].get<int>()) + ".csv"));
     ASSERT_GE(pr.size(), 2u);
     for (std::size_t i = 1; i < pr.size(); ++i) {
       EXPECT_GE(std::stod(pr[i][3]), 0.0);
@@ -138,7 +136,7 @@ void expect_consistent(const fs::path& out, const nlohmann::json& s) {
 TEST(CliLoops, ScanContextAndEuclideanOnTheShortVineyardRoute) {
   const auto root = test::scratch_dir("cli_loops");
   const auto seq = root / "seq";
-  ASSERT_EQ(test::run_command(simulate(seq, "")).exit_code, 0);
+  ASSERT_EQ(test::run_command(simulate_recording(seq, "")).exit_code, 0);
   write_drifted_estimate(seq / "poses.txt", root / "est.txt");
   const std::string est = " --est " + (root / "est.txt").string();
 
@@ -188,7 +186,7 @@ TEST(CliLoops, ScanContextAndEuclideanOnTheShortVineyardRoute) {
 TEST(CliLoops, BadInputIsOneLineNamingTheFileOrFlagAndWritesNothing) {
   const auto root = test::scratch_dir("cli_loops_bad");
   const auto seq = root / "seq";
-  ASSERT_EQ(test::run_command(simulate(seq, "--duration 3")).exit_code, 0);  // 3 scans
+  ASSERT_EQ(test::run_command(simulate_recording(seq, "--duration 3")).exit_code, 0);  // 3 scans
   std::ifstream in(seq / "poses.txt");
   std::string first, second;
   std::getline(in, first);

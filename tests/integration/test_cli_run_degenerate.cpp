@@ -15,6 +15,7 @@
 #include "arbor/eval/ape.hpp"
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "json_support.hpp"
 #include "test_support.hpp"
 
 namespace arbor {
@@ -109,10 +110,7 @@ Damaged damaged_sequence(const fs::path& out) {
   return d;
 }
 
-nlohmann::json read_json(const fs::path& file) {
-  std::ifstream in(file);
-  return nlohmann::json::parse(in);
-}
+using test::read_json;
 
 // APE (SE3-aligned RMSE) of a run's trajectory against the simulator's ground truth, pairing each
 // pose with the clean scan it came from (by stamp, undoing the clock jump).

@@ -23,11 +23,7 @@ fs::path frontend_configs_dir() {
   return fs::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "frontend";
 }
 
-std::string join(const std::vector<std::string>& keys) {
-  std::string s;
-  for (const std::string& k : keys) s += k + " ";
-  return s;
-}
+using test::join;
 
 /// The dotted path of every "key: value" line of a YAML text in block style (nesting by indent).
 std::set<std::string> key_paths(const std::string& text) {

@@ -18,11 +18,7 @@ namespace fs = std::filesystem;
 
 const GeodeticFix kOrigin{0.0, 37.07420, 117.91777, 12.0};
 
-fs::path write_file(const fs::path& dir, const std::string& name, const std::string& content) {
-  const fs::path path = dir / name;
-  std::ofstream(path, std::ios::binary) << content;
-  return path;
-}
+using test::write_file;
 
 // "$<body>*HH" with the NMEA checksum: XOR of every character between '$' and '*'.
 std::string nmea(const std::string& body) {

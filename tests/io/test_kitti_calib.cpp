@@ -15,11 +15,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path write_file(const fs::path& dir, const std::string& name, const std::string& content) {
-  const fs::path path = dir / name;
-  std::ofstream(path, std::ios::binary) << content;
-  return path;
-}
+using test::write_file;
 
 std::string what_of(const std::function<void()>& fn) {
   try {

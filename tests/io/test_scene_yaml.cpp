@@ -16,11 +16,7 @@ std::filesystem::path scenes_dir() {
   return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "scenes";
 }
 
-std::string join(const std::vector<std::string>& keys) {
-  std::string s;
-  for (const std::string& k : keys) s += k + " ";
-  return s;
-}
+using test::join;
 
 TEST(SceneYaml, ShippedFilesEqualThePresets) {
   for (const std::string name : {"vineyard", "orchard"}) {

@@ -15,11 +15,7 @@ std::filesystem::path sensors_dir() {
   return std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "config" / "sensors";
 }
 
-std::string join(const std::vector<std::string>& keys) {
-  std::string s;
-  for (const std::string& k : keys) s += k + " ";
-  return s;
-}
+using test::join;
 
 /// what() of the ConfigError that reading `text` as a sensor file throws.
 std::string config_error_of(const std::string& text, const std::string& file_name = "bad.yaml") {

@@ -18,11 +18,7 @@ namespace fs = std::filesystem;
 
 fs::path trajectories_dir() { return test::data_dir() / "trajectories"; }
 
-fs::path write_file(const fs::path& dir, const std::string& name, const std::string& content) {
-  const fs::path path = dir / name;
-  std::ofstream(path, std::ios::binary) << content;
-  return path;
-}
+using test::write_file;
 
 // Runs `fn`, expects an exception of type E whose message contains every fragment.
 template <typename E, typename Fn>

@@ -6,11 +6,12 @@
 #include <optional>
 
 #include "arbor/sim/world.hpp"
+#include "test_constants.hpp"
 
 namespace arbor::sim {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
+using ::arbor::test::kDeg;
 constexpr float kTol = 2e-4f;  // float arithmetic tens of metres from the origin
 
 Terrain flat_terrain() {

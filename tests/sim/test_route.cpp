@@ -11,6 +11,7 @@
 
 #include "arbor/sim/scene.hpp"
 
+#include "test_constants.hpp"
 #include "test_support.hpp"
 
 namespace arbor::sim {
@@ -18,7 +19,7 @@ namespace {
 
 using test::invalid_argument_of;
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
 Terrain make_terrain(float amplitude_m, const Eigen::AlignedBox2f& extent) {
   TerrainConfig config;

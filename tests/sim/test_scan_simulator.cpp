@@ -8,13 +8,14 @@
 #include <map>
 #include <stdexcept>
 #include <vector>
+#include "test_constants.hpp"
 
 namespace arbor::sim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using ::arbor::test::kPi;
 
-Terrain flat_terrain() {
+Terrain flat_terrain_no_waves() {
   TerrainConfig config;
   config.amplitude_m = 0.0f;
   config.waves = 0;
@@ -58,7 +59,7 @@ double elevation_deg(const Eigen::Vector3f& p) {
 }
 
 TEST(ScanSimulator, BeamPatternMatchesEveryPreset) {
-  const World world(flat_terrain(), enclosure());
+  const World world(flat_terrain_no_waves(), enclosure());
   for (const auto& name : lidar_preset_names()) {
     const LidarModel m = noise_free(name);
     const ScanSimulator sim(world, m, ScanSimConfig{});
@@ -84,7 +85,7 @@ TEST(ScanSimulator, BeamPatternMatchesEveryPreset) {
 }
 
 TEST(ScanSimulator, ColumnsAreInFiringOrderClockwiseFromBehind) {
-  const World world(flat_terrain(), enclosure());
+  const World world(flat_terrain_no_waves(), enclosure());
   const LidarModel m = noise_free("vlp-16");
   const ScanSimulator sim(world, m, ScanSimConfig{});
   const PointCloud cloud = sim.simulate_at(lidar_at(0, 0, 1.0), 12.5, 0);
@@ -109,7 +110,7 @@ TEST(ScanSimulator, ColumnsAreInFiringOrderClockwiseFromBehind) {
 TEST(ScanSimulator, RangeNoiseHasTheModelsSigma) {
   Solids s = enclosure();
   s.boxes.push_back(wall(10.5f, 0, 0.5f, 8));  // a flat wall, its face at x = 10
-  const World world(flat_terrain(), s);
+  const World world(flat_terrain_no_waves(), s);
   LidarModel m = noise_free("os1-64");
   m.range_noise_sigma_m = 0.025f;
   const ScanSimulator sim(world, m, ScanSimConfig{});
@@ -132,7 +133,7 @@ TEST(ScanSimulator, RangeNoiseHasTheModelsSigma) {
 }
 
 TEST(ScanSimulator, DropoutsLoseTheirShareOfReturns) {
-  const World world(flat_terrain(), enclosure());
+  const World world(flat_terrain_no_waves(), enclosure());
   LidarModel m = noise_free("os1-64");
   m.dropout_probability = 0.2f;
   const ScanSimulator sim(world, m, ScanSimConfig{});
@@ -144,7 +145,7 @@ TEST(ScanSimulator, DropoutsLoseTheirShareOfReturns) {
 TEST(ScanSimulator, LeavesReturnWithTheirProbability) {
   Solids s = enclosure();
   s.spheres.push_back(Sphere{Eigen::Vector3f(8, 0, 1), 3.0f, Material::Leaf});
-  const World world(flat_terrain(), s);
+  const World world(flat_terrain_no_waves(), s);
   LidarModel m = noise_free("os1-64");
   m.leaf_return_probability = 0.55f;
   const ScanSimulator sim(world, m, ScanSimConfig{});
@@ -167,7 +168,7 @@ TEST(ScanSimulator, LeavesReturnWithTheirProbability) {
 int count_mixed(float probability) {
   Solids s = enclosure();
   s.cylinders.push_back(VerticalCylinder{Eigen::Vector3f(6, 0, 0), 0.3f, 3.0f, Material::Wood});
-  const World world(flat_terrain(), s);
+  const World world(flat_terrain_no_waves(), s);
   LidarModel m = noise_free("os1-64");
   m.mixed_pixel_probability = probability;
   const ScanSimulator sim(world, m, ScanSimConfig{});
@@ -192,7 +193,7 @@ TEST(ScanSimulator, MixedPixelsAppearAtDepthEdgesOnly) {
 TEST(ScanSimulator, IntensityDependsOnTheMaterial) {
   Solids s = enclosure();
   s.boxes[0].material = Material::Metal;  // the wall at +x
-  const World world(flat_terrain(), s);
+  const World world(flat_terrain_no_waves(), s);
   const LidarModel m = noise_free("os1-64");
   const ScanSimulator sim(world, m, ScanSimConfig{});
   const PointCloud cloud = sim.simulate_at(lidar_at(0, 0, 1.0), 0.0, 0);
@@ -237,7 +238,7 @@ TEST(ScanSimulator, SameSeedSameBytesWhateverTheThreadCount) {
                i % 3 == 0 ? Material::Grass : Material::Leaf});
   }
   s.cylinders.push_back(VerticalCylinder{Eigen::Vector3f(-4, 1, 0), 0.05f, 1.9f, Material::Wood});
-  const World world(flat_terrain(), s);
+  const World world(flat_terrain_no_waves(), s);
   const RobotPath path({{-10, -10}, {10, 10}}, RouteConfig{}, world.terrain(), 4);
   const PointCloud one = moving_scan(world, path, 1, 7, 5);
   const PointCloud two = moving_scan(world, path, 2, 7, 5);
@@ -251,7 +252,7 @@ TEST(ScanSimulator, SameSeedSameBytesWhateverTheThreadCount) {
 }
 
 TEST(ScanSimulator, MotionSkewsTheSweep) {
-  const World world(flat_terrain(), enclosure());
+  const World world(flat_terrain_no_waves(), enclosure());
   RouteConfig config;
   config.vibration_deg = 0.0f;
   config.vibration_z_m = 0.0f;
@@ -286,7 +287,7 @@ TEST(ScanSimulator, MotionSkewsTheSweep) {
 }
 
 TEST(ScanSimulator, RejectsABadModelOrThreadCount) {
-  const World world(flat_terrain(), enclosure());
+  const World world(flat_terrain_no_waves(), enclosure());
   LidarModel m = lidar_preset("os1-64");
   m.columns = 0;
   EXPECT_THROW(ScanSimulator(world, m, ScanSimConfig{}), std::invalid_argument);

@@ -13,7 +13,7 @@
 namespace arbor::sim {
 namespace {
 
-const Eigen::AlignedBox2f kExtent(Eigen::Vector2f(0.0f, 0.0f), Eigen::Vector2f(30.0f, 24.0f));
+const Eigen::AlignedBox2f kWorldExtent(Eigen::Vector2f(0.0f, 0.0f), Eigen::Vector2f(30.0f, 24.0f));
 
 Material random_material(std::mt19937& rng) {
   const Material m[] = {Material::Leaf, Material::Grass, Material::Wood, Material::Metal, Material::Leaf};
@@ -47,7 +47,7 @@ Terrain random_terrain() {
   TerrainConfig config;
   config.amplitude_m = 0.4f;
   config.wavelength_min_m = 8.0f;
-  return Terrain(config, 77, kExtent, {{6.0f, 2.0f, 20.0f}, {9.0f, 2.0f, 20.0f}, {12.0f, 2.0f, 20.0f}});
+  return Terrain(config, 77, kWorldExtent, {{6.0f, 2.0f, 20.0f}, {9.0f, 2.0f, 20.0f}, {12.0f, 2.0f, 20.0f}});
 }
 
 // Rejects about half of the semi-transparent solids, as a pure function of (ray, object).
@@ -215,7 +215,7 @@ TEST(World, RejectedLeafRevealsTheSolidBehind) {
   s.cylinders.push_back({{5.0f, 0.0f, 0.0f}, 0.1f, 2.0f, Material::Wood});  // id 0
   s.spheres.push_back({{3.0f, 0.0f, 1.0f}, 0.2f, Material::Leaf});          // id 1, in front of it
   s.spheres.push_back({{4.0f, 0.05f, 1.0f}, 0.1f, Material::Leaf});         // id 2, also in front
-  const World w(Terrain(flat, 1, kExtent, {}), s, 1.0f);
+  const World w(Terrain(flat, 1, kWorldExtent, {}), s, 1.0f);
   const Eigen::Vector3f o(0.0f, 0.0f, 1.0f), x = Eigen::Vector3f::UnitX();
   FilterLog log;
   Hit h;

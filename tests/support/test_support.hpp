@@ -4,7 +4,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 namespace arbor::test {
 
@@ -21,6 +23,28 @@ inline std::filesystem::path scratch_dir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// Number of '\n' in `s`.
+inline std::size_t count_lines(const std::string& s) {
+  std::size_t n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+/// `content` written to dir / name (binary); its path.
+inline std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,
+                                        const std::string& content) {
+  const std::filesystem::path path = dir / name;
+  std::ofstream(path, std::ios::binary) << content;
+  return path;
+}
+
+/// The strings, each followed by a space (for messages listing keys).
+inline std::string join(const std::vector<std::string>& keys) {
+  std::string s;
+  for (const std::string& k : keys) s += k + " ";
+  return s;
 }
 
 /// Path of the built `arbor` executable.
