@@ -32,14 +32,6 @@ inline std::size_t count_lines(const std::string& s) {
   return n;
 }
 
-/// `content` written to dir / name (binary); its path.
-inline std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,
-                                        const std::string& content) {
-  const std::filesystem::path path = dir / name;
-  std::ofstream(path, std::ios::binary) << content;
-  return path;
-}
-
 /// The strings, each followed by a space (for messages listing keys).
 inline std::string join(const std::vector<std::string>& keys) {
   std::string s;
@@ -90,6 +82,13 @@ inline CommandResult run_command(const std::string& command) {
 inline void write_text(const std::filesystem::path& file, const std::string& text) {
   std::filesystem::create_directories(file.parent_path());
   std::ofstream(file, std::ios::binary) << text;
+}
+
+/// `content` written to dir / name (write_text); its path.
+inline std::filesystem::path write_file(const std::filesystem::path& dir, const std::string& name,
+                                        const std::string& content) {
+  write_text(dir / name, content);
+  return dir / name;
 }
 
 }  // namespace arbor::test
