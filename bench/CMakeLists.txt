@@ -6,7 +6,7 @@ foreach(src ${_bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} EXCLUDE_FROM_ALL ${src})
   add_dependencies(bench_all ${name})
-  target_link_libraries(${name} PRIVATE arbor::io arbor::eval arbor::sim arbor::frontend arbor::registration arbor::loop
+  target_link_libraries(${name} PRIVATE arbor::io arbor::eval arbor::sim arbor::frontend arbor::registration arbor::loop arbor::pipeline
                                         benchmark::benchmark arbor_warnings)
   target_compile_definitions(${name} PRIVATE ARBOR_DATA_DIR="${ARBOR_DATA_DIR}")
 endforeach()

@@ -38,6 +38,7 @@ struct CompareOptions {
   std::string world;  ///< a dense sample of the true surfaces; default: INPUT/world.ply when present
   bool sensor_given = false;
   std::size_t max_frames = 0;
+  LoopFlags loops;
 };
 
 struct Row {
@@ -170,6 +171,7 @@ int run_compare(const CompareOptions& o) {
   for (const std::string& mode : modes) {
     pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(mode);
     config.frontend = front;
+    o.loops.apply(config);
     SlamRunOptions run;
     run.mode = mode;
     run.max_frames = o.max_frames;
@@ -241,6 +243,7 @@ Runner register_compare(CLI::App& app) {
       "recording folder when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
   CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
+  o->loops.add_to(*sub);
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
   sub->add_flag("--report", o->report, "Also write OUT/report.html (plots, Table 1, timing, 3D map viewer)");

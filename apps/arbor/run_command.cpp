@@ -45,6 +45,7 @@ struct RunOptions {
   bool sensor_given = false;  ///< --sensor was on the command line (it then overrides the config's)
   double map_voxel_m = 0.2;
   std::size_t max_frames = 0;
+  LoopFlags loops;
 };
 
 pipeline::SlamConfig slam_config(const RunOptions& o) {
@@ -55,6 +56,7 @@ pipeline::SlamConfig slam_config(const RunOptions& o) {
                           fmt::format("must be a finite size > 0 m, got {}", o.map_voxel_m));
   if (!o.loop.empty()) config.detector = pipeline::parse_loop_detector(o.loop);
   if (!o.verify.empty()) config.verifier = pipeline::parse_loop_verifier(o.verify);
+  o.loops.apply(config);
   config.map_leaf_m = o.map_voxel_m;
   config.keyframe_leaf_m = std::min(config.keyframe_leaf_m, o.map_voxel_m);
   config.validate();
@@ -125,6 +127,7 @@ Runner register_run(CLI::App& app) {
       ->check(CLI::IsMember({"none", "euclidean", "sc"}));
   sub->add_option("--verify", o->verify, "Override the mode's loop verifier: icp (LeGO-LOAM's), ndt-icp")
       ->check(CLI::IsMember({"icp", "ndt-icp"}));
+  o->loops.add_to(*sub);
   sub->add_option("--map-voxel", o->map_voxel_m, "Voxel size of the written map, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

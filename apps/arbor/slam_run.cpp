@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 struct FrameStats {
   std::vector<double> ms;
   frontend::FrontendTimings stage_sum;
-  double loop_ms = 0.0, optimization_ms = 0.0, max_loop_ms = 0.0;
+  double loop_ms = 0.0, optimization_ms = 0.0, max_loop_ms = 0.0, loop_wait_ms = 0.0, max_loop_wait_ms = 0.0;
   std::size_t keyframes = 0, warnings = 0;
   void add(const pipeline::SlamFrameResult& r, double ms_frame) {
     ms.push_back(ms_frame);
@@ -46,6 +46,8 @@ struct FrameStats {
     loop_ms += r.loop_ms;
     optimization_ms += r.optimization_ms;
     max_loop_ms = std::max(max_loop_ms, r.loop_ms + r.optimization_ms);
+    loop_wait_ms += r.loop_wait_ms;
+    max_loop_wait_ms = std::max(max_loop_wait_ms, r.loop_wait_ms);
     keyframes += r.is_keyframe;
     warnings += r.frontend.warnings.size();
   }
@@ -203,7 +205,8 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
             {"odometry", s.odometry_ms / n},
             {"mapping", s.mapping_ms / n},
             {"loop_closure", f.loop_ms / n},
-            {"optimization", f.optimization_ms / n}}},
+            {"optimization", f.optimization_ms / n},
+            {"loop_wait", f.loop_wait_ms / n}}},
           {"loops",
            {{"proposed", slam.loops().size()},
             {"injected", injected},
@@ -211,7 +214,10 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
             {"registered", registered},
             {"accepted", accepted},
             {"optimizations", slam.optimizations()},
-            {"slowest_keyframe_ms", f.max_loop_ms}}},
+            {"slowest_keyframe_ms", f.max_loop_ms},
+            {"longest_wait_ms", f.max_loop_wait_ms},
+            {"background", c.schedule.background},
+            {"apply_delay_keyframes", c.schedule.apply_delay_keyframes}}},
           {"warnings", f.warnings},
           {"skipped", skips.json()},
           {"predicted_only", skips.predicted_only},
@@ -239,6 +245,27 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
     }
   }
   return config;
+}
+
+void LoopFlags::add_to(CLI::App& sub) {
+  sub.add_option("--robust-loops", robust,
+                 "Cauchy kernel on loop edges: on (sc-ndt-icp's default) or off (lego's: LeGO-LOAM's plain "
+                 "between-factor)")
+      ->check(CLI::IsMember({"on", "off"}));
+  sub.add_option("--loop-closure", threading,
+                 "background (default: a thread beside the front end) or inline (on the scan thread); the "
+                 "outputs are the same")
+      ->check(CLI::IsMember({"background", "inline"}));
+  sub.add_option("--loop-delay", apply_delay,
+                 "Keyframes after which a loop's correction reaches the online pose (default 10; 0: at once)")
+      ->check(CLI::NonNegativeNumber);
+}
+
+void LoopFlags::apply(pipeline::SlamConfig& config) const {
+  if (!robust.empty())
+    config.optimizer.loop_loss = robust == "on" ? backend::LossKind::Cauchy : backend::LossKind::None;
+  if (!threading.empty()) config.schedule.background = threading == "background";
+  if (apply_delay >= 0) config.schedule.apply_delay_keyframes = apply_delay;
 }
 
 SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config, const fs::path& out,

@@ -1,6 +1,7 @@
 #pragma once
 // One SLAM run over a scan source, shared by `arbor run` and `arbor compare`: the pipeline in one
 // mode, its outputs written into a folder, and the figures the paper's Table 1 reports.
+#include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstddef>
 #include <filesystem>
@@ -39,6 +40,15 @@ void check_output_dir(const std::string& flag, const std::filesystem::path& dir)
 /// there is no file). io::ConfigError for an unknown preset.
 frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
                                                          const std::string& sensor, bool sensor_given);
+
+/// The loop-closure flags of `run` and `compare`, applied over a mode's preset.
+struct LoopFlags {
+  std::string robust;     ///< --robust-loops on|off; empty: the mode's (on for sc-ndt-icp, off for lego)
+  std::string threading;  ///< --loop-closure background|inline; empty: background
+  int apply_delay = -1;   ///< --loop-delay N keyframes; < 0: the default
+  void add_to(CLI::App& sub);
+  void apply(pipeline::SlamConfig& config) const;
+};
 
 /// Runs the pipeline over `seq` (a scan directory or a bag topic) and writes into `out` (created):
 /// trajectory.txt / trajectory_tum.txt (corrected), odometry.txt (the front end alone), map.pcd / map.ply,

@@ -51,6 +51,9 @@ pipeline::SlamConfig slam_config_of(const NodeParams& p) {
       throw io::ConfigError("~sensor", "", e.what());
     }
   }
+  // A live topic: loop closure on its own thread, each correction applied as soon as it is ready;
+  // a callback never waits for it.
+  config.schedule.live = true;
   return config;
 }
 

@@ -54,8 +54,10 @@ void SlamNode::publish(const pipeline::SlamFrameResult& r, const ::ros::Time& st
       to_transform_msg(r.frontend.T_world_lidar, stamp, params_.odom_frame, params_.base_frame));
   odom_pub_.publish(to_odometry_msg(r.T_map_lidar, r.frontend.T_prev_curr, dt_s, stamp, params_.map_frame,
                                     params_.base_frame));
-  const bool new_loop = r.loop && r.loop->accepted;
-  accepted_loops_ += new_loop ? 1 : 0;
+  std::size_t accepted = 0;
+  for (const auto& loop : r.loops) accepted += loop.accepted ? 1 : 0;
+  const bool new_loop = accepted > 0;
+  accepted_loops_ += accepted;
   const ::ros::WallTime now = ::ros::WallTime::now();
   if (new_loop || (now - last_path_).toSec() >= params_.path_period_s) {
     const Trajectory trajectory = slam_.trajectory();

@@ -150,7 +150,10 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
   ASSERT_TRUE(ros::service::waitForService("/arbor/save", 30000)) << "the node did not come up, see " << log;
   ASSERT_TRUE(wait_until([&sub] { return sub.getNumPublishers() > 0; }, 10s));
 
-  arbor::test::ChildProcess play({"rosbag", "play", "-q", bag.string()}, log.string());
+  // --wait-for-subscribers: on a busy machine the node's connection can take longer than rosbag's
+  // 0.2 s advertise delay, and the first scan would be published to nobody.
+  arbor::test::ChildProcess play({"rosbag", "play", "-q", "--wait-for-subscribers", bag.string()},
+                                 log.string());
   ASSERT_TRUE(play.wait_for(120s)) << "rosbag play did not finish";
   EXPECT_EQ(play.exit_code(), 0);
   // Let the node drain its queue: the count stops growing (or every scan is in).

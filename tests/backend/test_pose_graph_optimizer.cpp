@@ -121,6 +121,37 @@ TEST(PoseGraphOptimizer, LoopClosureRemovesDrift) {
   EXPECT_LT(corrected.max_m, kCleanMaxErrorBound);
 }
 
+// The online solve of loop closure: only the newest nodes move. The held ones keep their pose to the
+// bit, the free part lands where the loop pulls it, and a full solve afterwards reaches the optimum of
+// a full solve from the start.
+TEST(PoseGraphOptimizer, RecentSolveMovesOnlyTheNewestNodesAndAFullSolveFinishesIt) {
+  const std::vector<Eigen::Isometry3d> truth = square_ground_truth();
+  PoseGraph full = drifted_square_graph(truth);
+  PoseGraph recent = full;
+  const std::size_t first_free = 70;
+  const OptimizationSummary local = optimize_recent(recent, first_free);
+  EXPECT_TRUE(local.converged) << local.message;
+  for (std::size_t i = 0; i < first_free; ++i)
+    ASSERT_TRUE(recent.node(i).pose.matrix() == full.node(i).pose.matrix()) << i;
+  // It is the solve of the same graph with the older nodes fixed, and it lowered the cost.
+  PoseGraph held = full;
+  for (std::size_t i = 0; i < first_free; ++i) held.set_fixed(i, true);
+  optimize(held);
+  for (std::size_t i = first_free; i < truth.size(); ++i)
+    EXPECT_LT((recent.node(i).pose.translation() - held.node(i).pose.translation()).norm(), 1e-6) << i;
+  EXPECT_LT(pose_graph_cost(recent), pose_graph_cost(full));
+  const OptimizationSummary whole = optimize(full);
+  optimize(recent);
+  EXPECT_TRUE(whole.converged);
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    EXPECT_LT((recent.node(i).pose.translation() - full.node(i).pose.translation()).norm(), 1e-4) << i;
+  // Nothing free: nothing to do.
+  PoseGraph none = drifted_square_graph(truth);
+  const OptimizationSummary idle = optimize_recent(none, none.size());
+  EXPECT_TRUE(idle.converged);
+  EXPECT_EQ(idle.iterations, 0);
+}
+
 // A bias in roll and pitch too no longer commutes with the turns, so the truth is not the least-squares
 // optimum of these biased measurements (the optimum is 0.5 m off). What the optimiser must still do is
 // find a solution at least as cheap as the truth and remove most of the drift.

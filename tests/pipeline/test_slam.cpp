@@ -19,9 +19,14 @@ TEST(SlamConfig, ModesAreThePapersMethods) {
   const ap::SlamConfig lego = ap::SlamConfig::for_mode("lego");
   EXPECT_EQ(lego.detector, ap::LoopDetectorKind::Euclidean);
   EXPECT_EQ(lego.verifier, ap::LoopVerifierKind::LegoIcp);
+  // LeGO-LOAM's loop edge: a plain between-factor with the fitness as its variance, no kernel.
+  EXPECT_TRUE(lego.loop_variance_from_fitness);
+  EXPECT_EQ(lego.optimizer.loop_loss, arbor::backend::LossKind::None);
   const ap::SlamConfig sc = ap::SlamConfig::for_mode("sc-ndt-icp");
   EXPECT_EQ(sc.detector, ap::LoopDetectorKind::ScanContext);
   EXPECT_EQ(sc.verifier, ap::LoopVerifierKind::NdtIcp);
+  EXPECT_FALSE(sc.loop_variance_from_fitness);
+  EXPECT_EQ(sc.optimizer.loop_loss, arbor::backend::LossKind::Cauchy);
   EXPECT_FALSE(sc.ndt_icp.start_offsets_m.empty());  // the along-row starts of the verification
   EXPECT_THROW(ap::SlamConfig::for_mode("slam"), std::invalid_argument);
   EXPECT_EQ(ap::parse_loop_detector(ap::to_string(ap::LoopDetectorKind::Euclidean)),
@@ -51,7 +56,7 @@ TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
     const ap::SlamFrameResult r =
         slam.process(simulator.simulate(path, k * period, static_cast<std::uint64_t>(k)));
     EXPECT_TRUE(r.T_map_lidar.isApprox(r.frontend.T_world_lidar, 1e-12)) << k;
-    EXPECT_FALSE(r.loop.has_value());
+    EXPECT_TRUE(r.loops.empty());
   }
   slam.finish();
   const arbor::Trajectory traj = slam.trajectory(), odom = slam.odometry();
@@ -63,9 +68,9 @@ TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
   EXPECT_EQ(slam.graph().edges().size(), slam.keyframes().size() - 1);
   EXPECT_TRUE(slam.loops().empty());
   EXPECT_EQ(slam.optimizations(), 0u);
-  for (const auto& kf : slam.keyframes()) EXPECT_GT(kf.cloud.size(), 1000u);
+  for (const auto& kf : slam.keyframes()) EXPECT_GT(kf.cloud->size(), 1000u);
   const arbor::PointCloud map = slam.map();
-  EXPECT_GT(map.size(), slam.keyframes().front().cloud.size());
+  EXPECT_GT(map.size(), slam.keyframes().front().cloud->size());
   // The map is in the frame of the first scan, within the sensor's reach of the path.
   for (const auto& p : map.points) ASSERT_LT(p.head<2>().norm(), 130.0f);
 }

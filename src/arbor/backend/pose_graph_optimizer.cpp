@@ -106,12 +106,13 @@ ceres::Problem::Options problem_options() {
   return options;
 }
 
-void build_problem(const PoseGraph& graph, const OptimizerConfig& config, PoseBlocks& blocks,
-                   ProblemParts& parts, ceres::Problem& problem) {
+void build_problem(const PoseGraph& graph, const OptimizerConfig& config, std::size_t first_free,
+                   PoseBlocks& blocks, ProblemParts& parts, ceres::Problem& problem) {
   parts.loop_loss = make_loop_loss(config);
   for (const PoseEdge& edge : graph.edges()) {
     const std::size_t a = graph.index_of(edge.from);
     const std::size_t b = graph.index_of(edge.to);
+    if (a < first_free && b < first_free) continue;  // both held: the edge cannot change anything
     auto* cost = new ceres::AutoDiffCostFunction<EdgeCost, 6, 3, 4, 3, 4>(
         new EdgeCost(edge.T_from_to, information_sqrt(edge.information)));
     ceres::LossFunction* loss = edge.kind == EdgeKind::Loop ? parts.loop_loss.get() : nullptr;
@@ -124,7 +125,7 @@ void build_problem(const PoseGraph& graph, const OptimizerConfig& config, PoseBl
     double* q = blocks.quaternions[i].data();
     if (!problem.HasParameterBlock(q)) continue;  // a node without edges is not part of the problem
     problem.SetManifold(q, &parts.quaternion_manifold);
-    if (nodes[i].fixed || (i == 0 && !any_fixed && config.fix_first_if_none_fixed)) {
+    if (nodes[i].fixed || i < first_free || (i == 0 && !any_fixed && config.fix_first_if_none_fixed)) {
       problem.SetParameterBlockConstant(blocks.positions[i].data());
       problem.SetParameterBlockConstant(q);
     }
@@ -182,6 +183,10 @@ void OptimizerConfig::validate() const {
 }
 
 OptimizationSummary optimize(PoseGraph& graph, const OptimizerConfig& config) {
+  return optimize_recent(graph, 0, config);
+}
+
+OptimizationSummary optimize_recent(PoseGraph& graph, std::size_t first_free, const OptimizerConfig& config) {
   config.validate();
   const auto start = std::chrono::steady_clock::now();
   OptimizationSummary result;
@@ -194,7 +199,13 @@ OptimizationSummary optimize(PoseGraph& graph, const OptimizerConfig& config) {
   PoseBlocks blocks(graph);
   ProblemParts parts;
   ceres::Problem problem(problem_options());
-  build_problem(graph, config, blocks, parts, problem);
+  build_problem(graph, config, first_free, blocks, parts, problem);
+  if (problem.NumResidualBlocks() == 0) {
+    result.converged = true;
+    result.message = "no edge reaches a free node, nothing to optimise";
+    result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return result;
+  }
 
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options(config), &problem, &summary);

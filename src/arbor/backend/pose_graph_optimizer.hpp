@@ -47,6 +47,13 @@ struct OptimizationSummary {
 /// std::invalid_argument when the config is invalid.
 OptimizationSummary optimize(PoseGraph& graph, const OptimizerConfig& config = {});
 
+/// A local solve of the newest part of the graph, as loop closure runs it online: only the nodes
+/// from position `first_free` of nodes() on move; the edges among the older nodes are left out and an
+/// older node tied to a free one by an edge is held where it is. Its cost is that of the free part,
+/// not of the whole graph. first_free = 0 is optimize().
+OptimizationSummary optimize_recent(PoseGraph& graph, std::size_t first_free,
+                                    const OptimizerConfig& config = {});
+
 /// The cost optimize() minimises, at the current poses: 0.5 * sum over edges of rho(|S r|^2), with S
 /// the square root of the edge's information (information_sqrt), r its residual (edge_residual) and
 /// rho the loop loss of `config` on Loop edges and the identity on Odometry edges. Equals Ceres'

@@ -17,35 +17,25 @@
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
 #include "arbor/frontend/lidar_frontend.hpp"
+#include "arbor/pipeline/loop_closer.hpp"
+#include "arbor/pipeline/loop_worker.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
 namespace arbor::pipeline {
 
-/// One loop the detector proposed (or SlamConfig::inject put in) and what became of it.
-struct LoopRecord {
-  std::size_t query = 0, match = 0;  ///< keyframe ids
-  double query_stamp_s = 0.0, match_stamp_s = 0.0;
-  double distance = 0.0;  ///< the detector's (Scan Context distance, or metres)
-  bool gated = false;     ///< stopped by the drift gate, not registered
-  bool registered = false;
-  /// The registration's scores; NaN when it did not run.
-  double fitness = std::numeric_limits<double>::quiet_NaN();
-  double alternative_fitness = std::numeric_limits<double>::quiet_NaN();
-  bool accepted = false;                                            ///< added to the pose graph
-  Eigen::Isometry3d T_match_query = Eigen::Isometry3d::Identity();  ///< the registration's
-  double registration_ms = 0.0;
-  bool injected = false;  ///< from SlamConfig::inject, not the detector
-  bool forced = false;    ///< injected with force_accept: accepted without the gate or a registration
-};
-
 struct SlamFrameResult {
   frontend::FrontendResult frontend;
-  Eigen::Isometry3d T_map_lidar = Eigen::Isometry3d::Identity();  ///< online: correction x odometry
+  /// Online: the correction applied so far x odometry. It lags loop closure by
+  /// SlamConfig::schedule (the final trajectory() does not).
+  Eigen::Isometry3d T_map_lidar = Eigen::Isometry3d::Identity();
   bool is_keyframe = false;
-  std::optional<LoopRecord> loop;    ///< the keyframe's loop proposal, when there was one
-  std::vector<LoopRecord> injected;  ///< the keyframe's injected candidates (SlamConfig::inject)
-  double loop_ms = 0.0;              ///< detection + verification of this keyframe
-  double optimization_ms = 0.0;      ///< the pose graph, when a loop was accepted
+  /// The loop outcomes applied at this scan (the detector's proposal and the injected candidates
+  /// of the keyframes whose loop closure finished), in keyframe order.
+  std::vector<LoopRecord> loops;
+  std::size_t applied_keyframes = 0;  ///< keyframes whose loop closure was applied at this scan
+  double loop_ms = 0.0;               ///< detection + verification of those keyframes (on the loop thread)
+  double optimization_ms = 0.0;       ///< the pose graph, when a loop was accepted (on the loop thread)
+  double loop_wait_ms = 0.0;          ///< what this scan waited for loop closure (a late outcome)
 };
 
 struct Keyframe {
@@ -53,7 +43,9 @@ struct Keyframe {
   double stamp_s = 0.0;
   Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
   double path_m = 0.0;  ///< odometry path from the first keyframe
-  PointCloud cloud;     ///< in its LiDAR frame, voxel-downsampled (keyframe_leaf_m)
+  /// In its LiDAR frame, voxel-downsampled (keyframe_leaf_m); null until its loop closure is applied
+  /// (always set after finish()).
+  std::shared_ptr<const PointCloud> cloud;
 };
 
 class Slam {
@@ -72,18 +64,22 @@ class Slam {
   void finish();
 
   /// Every frame processed, in the map frame: keyframes at their optimised poses, the frames
-  /// between carried from their keyframe by the relative odometry.
+  /// between carried from their keyframe by the relative odometry. Final after finish(); before,
+  /// the keyframes whose loop closure is still running are carried by the latest correction.
   Trajectory trajectory() const;
   /// The odometry alone (the front end's output), for comparison.
   Trajectory odometry() const;
-  /// The keyframe clouds merged at the optimised poses, voxel-downsampled to map_leaf_m.
+  /// The keyframe clouds merged at the optimised poses, voxel-downsampled to map_leaf_m (the
+  /// keyframes applied so far).
   PointCloud map() const;
 
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+  /// The loop records applied so far (all after finish()), in keyframe order.
   const std::vector<LoopRecord>& loops() const { return loops_; }
-  const backend::PoseGraph& graph() const { return graph_; }
+  /// Loop closure's graph and solve count: they wait for the loop thread to be idle.
+  const backend::PoseGraph& graph() const;
+  std::size_t optimizations() const;
   const SlamConfig& config() const { return config_; }
-  std::size_t optimizations() const { return optimizations_; }
 
  private:
   struct Frame {
@@ -91,37 +87,23 @@ class Slam {
     Eigen::Isometry3d T_odom_lidar;
     std::size_t keyframe;  ///< the last keyframe at or before the frame
   };
-  void add_keyframe(const PointCloud& scan, std::size_t frame, const frontend::FrontendResult& r,
-                    SlamFrameResult& out);
-  /// Detection, verification and the graph's loop edges for the keyframe just added.
-  void close_loops(const PointCloud& scan, std::size_t query, SlamFrameResult& out);
-  /// A loop to verify and the registration's initial guess of T_match_query.
-  struct Proposal {
-    LoopRecord record;
-    Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();
-  };
-  std::optional<Proposal> propose_loop(std::size_t query);
-  /// The pair's Scan Context distance, yaw guess and drift gate (ScanContext detector).
-  void score_scan_context(Proposal& p, double distance, double yaw_rad) const;
-  LoopRecord injected_loop(const InjectedLoop& injection) const;
+  void add_keyframe(const PointCloud& scan, std::size_t frame, const frontend::FrontendResult& r);
   std::vector<InjectedLoop> injections(std::size_t query) const;
-  void verify_loop(LoopRecord& loop, const Eigen::Isometry3d& guess) const;
-  void optimize_graph(SlamFrameResult& out);
-  /// Keyframes [first, last] merged in keyframe `centre`'s frame by the odometry, at
-  /// registration_leaf_m.
-  std::vector<Eigen::Vector3f> submap(std::size_t centre, std::size_t first, std::size_t last) const;
-  Eigen::Isometry3d correction() const;  ///< T_map_odom of the newest keyframe
+  /// Applies every outcome due before keyframe `keyframe` is added (waiting for late ones), or, live,
+  /// every outcome ready.
+  void apply_outcomes(std::size_t keyframes_added, SlamFrameResult& out);
+  void apply(LoopOutcome outcome, SlamFrameResult& out);
+  /// T_map_keyframe: optimised when applied, else carried by the latest correction.
+  Eigen::Isometry3d keyframe_pose(std::size_t k) const;
+  Eigen::Isometry3d correction() const;  ///< T_map_odom of the newest applied keyframe
 
   SlamConfig config_;
   frontend::LidarFrontend frontend_;
-  struct Detectors;
-  std::unique_ptr<Detectors> detectors_;
+  std::unique_ptr<LoopWorker> loop_worker_;
   std::vector<Keyframe> keyframes_;
   std::vector<Frame> frames_;
   std::vector<LoopRecord> loops_;
-  backend::PoseGraph graph_;
-  bool dirty_ = false;  ///< the graph has a loop edge: finish() optimises once more
-  std::size_t optimizations_ = 0;
+  std::vector<Eigen::Isometry3d> poses_;  ///< T_map_keyframe of the keyframes applied
 };
 
 }  // namespace arbor::pipeline

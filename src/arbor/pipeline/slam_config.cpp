@@ -66,6 +66,17 @@ void SlamConfig::validate() const {
   require(positive(odometry_sigma_m) && positive(odometry_sigma_rad), "odometry_sigma", "must be > 0");
   require(positive(loop_sigma_m) && positive(loop_sigma_rad), "loop_sigma", "must be > 0");
   require(positive(map_leaf_m), "map_leaf_m", "must be > 0");
+  require(online_window_keyframes >= 0, "online_window_keyframes", "must be >= 0 (0: the whole graph)");
+  require(positive(online_function_tolerance), "online_function_tolerance", "must be > 0");
+  require(online_max_iterations >= 1, "online_max_iterations", "must be >= 1");
+  require(schedule.apply_delay_keyframes >= 0, "schedule.apply_delay_keyframes", "must be >= 0");
+}
+
+backend::OptimizerConfig SlamConfig::online_optimizer() const {
+  backend::OptimizerConfig c = optimizer;
+  c.function_tolerance = online_function_tolerance;
+  c.max_iterations = online_max_iterations;
+  return c;
 }
 
 const std::vector<std::string>& slam_modes() {
@@ -80,6 +91,9 @@ SlamConfig SlamConfig::for_mode(const std::string& mode) {
   } else if (mode == "lego") {
     c.detector = LoopDetectorKind::Euclidean;
     c.verifier = LoopVerifierKind::LegoIcp;
+    // LeGO-LOAM's graph: a plain between-factor, its variance the ICP fitness, no robust kernel.
+    c.loop_variance_from_fitness = true;
+    c.optimizer.loop_loss = backend::LossKind::None;
   } else if (mode == "sc-ndt-icp") {
     c.detector = LoopDetectorKind::ScanContext;
     c.verifier = LoopVerifierKind::NdtIcp;

@@ -20,6 +20,21 @@ namespace arbor::pipeline {
 enum class LoopDetectorKind { None, Euclidean, ScanContext };
 enum class LoopVerifierKind { LegoIcp, NdtIcp };
 
+/// Where and when loop closure runs (pipeline/loop_worker.hpp). Whatever is chosen here, a
+/// recording gives the same final trajectory, graph, loops and map; `live` only changes when the
+/// online pose (SlamFrameResult::T_map_lidar) sees a correction.
+struct LoopSchedule {
+  /// On a thread of its own beside the front end; false: inline, on the scan thread.
+  bool background = true;
+  /// Keyframe k's loop outcome is applied to the online pose when keyframe k + apply_delay_keyframes
+  /// is added, and the scan thread waits for it only if it is not ready by then: every output is
+  /// then the same on every run. 0: at once (the scan waits for its own loop closure).
+  int apply_delay_keyframes = 10;
+  /// A live topic: each outcome applied as soon as it is ready, the scan thread never waits (the
+  /// online poses then depend on timing; the final ones do not).
+  bool live = false;
+};
+
 /// "none" | "euclidean" | "sc", and "icp" | "ndt-icp"; std::invalid_argument otherwise.
 LoopDetectorKind parse_loop_detector(const std::string& name);
 LoopVerifierKind parse_loop_verifier(const std::string& name);
@@ -60,7 +75,22 @@ struct SlamConfig {
   double odometry_sigma_rad = 0.002;
   double loop_sigma_m = 0.05;
   double loop_sigma_rad = 0.005;
+  /// LeGO-LOAM's loop edge: the registration's fitness (m^2) as the variance of every axis, instead
+  /// of loop_sigma_m / loop_sigma_rad (mapOptimization.cpp: Variances(noiseScore)).
+  bool loop_variance_from_fitness = false;
+  /// optimizer.loop_loss is the robust kernel on loop edges: Cauchy for sc-ndt-icp (SC-LeGO-LOAM's
+  /// choice), None for lego (LeGO-LOAM's plain between-factor).
   backend::OptimizerConfig optimizer;
+  /// The pose graph online, at each accepted loop: only the newest online_window_keyframes keyframes
+  /// move (0: all; backend::optimize_recent), warm-started from the last solution, and the solve
+  /// stops at online_function_tolerance or online_max_iterations. finish() then solves the whole
+  /// graph with `optimizer`, so the final trajectory is the full solution.
+  int online_window_keyframes = 300;
+  double online_function_tolerance = 1e-6;
+  int online_max_iterations = 20;
+  /// `optimizer` with the online stopping rule.
+  backend::OptimizerConfig online_optimizer() const;
+  LoopSchedule schedule;
 
   /// Voxel leaf of the global map rebuilt from the corrected keyframes, m.
   double map_leaf_m = 0.2;

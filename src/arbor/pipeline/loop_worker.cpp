@@ -1,0 +1,116 @@
+#include "arbor/pipeline/loop_worker.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace arbor::pipeline {
+
+LoopWorker::LoopWorker(const SlamConfig& config, bool background) : closer_(config), background_(background) {
+  if (background_) thread_ = std::thread([this] { run(); });
+}
+
+LoopWorker::~LoopWorker() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+void LoopWorker::submit(LoopJob job) {
+  ++submitted_;
+  if (!background_) {
+    LoopOutcome out = closer_.process(job);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    done_.push_back(std::move(out));
+    return;
+  }
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    jobs_.push_back(std::move(job));
+  }
+  changed_.notify_all();
+}
+
+void LoopWorker::run() {
+  for (;;) {
+    LoopJob job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return stop_ || (!jobs_.empty() && !failure_); });
+      if (stop_) return;
+      job = std::move(jobs_.front());
+      jobs_.pop_front();
+      busy_ = true;
+    }
+    std::optional<LoopOutcome> out;
+    std::exception_ptr failure;
+    try {
+      out = closer_.process(job);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (out) done_.push_back(std::move(*out));
+      if (failure) failure_ = failure;
+      busy_ = false;
+    }
+    changed_.notify_all();
+  }
+}
+
+void LoopWorker::rethrow_failure() {
+  // With the lock held by the caller.
+  if (failure_ && done_.empty()) std::rethrow_exception(failure_);
+}
+
+std::optional<LoopOutcome> LoopWorker::poll() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  rethrow_failure();
+  if (done_.empty()) return std::nullopt;
+  LoopOutcome out = std::move(done_.front());
+  done_.pop_front();
+  ++taken_;
+  return out;
+}
+
+LoopOutcome LoopWorker::next() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (taken_ == submitted_) throw std::logic_error("LoopWorker::next: no job pending");
+  changed_.wait(lock, [this] { return !done_.empty() || failure_; });
+  rethrow_failure();
+  LoopOutcome out = std::move(done_.front());
+  done_.pop_front();
+  ++taken_;
+  return out;
+}
+
+std::size_t LoopWorker::pending() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return submitted_ - taken_;
+}
+
+void LoopWorker::wait_idle() const {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [this] { return (jobs_.empty() && !busy_) || failure_; });
+  if (failure_) std::rethrow_exception(failure_);
+}
+
+std::vector<Eigen::Isometry3d> LoopWorker::finish(std::vector<std::string>& warnings) {
+  wait_idle();
+  return closer_.finish(warnings);
+}
+
+const backend::PoseGraph& LoopWorker::graph() const {
+  wait_idle();
+  return closer_.graph();
+}
+
+std::size_t LoopWorker::optimizations() const {
+  wait_idle();
+  return closer_.optimizations();
+}
+
+}  // namespace arbor::pipeline
