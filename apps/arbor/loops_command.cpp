@@ -24,6 +24,7 @@
 #include "arbor/loop/euclidean_loop.hpp"
 #include "arbor/loop/loop_evaluation.hpp"
 #include "arbor/loop/scan_context_database.hpp"
+#include "arbor/pipeline/slam_config.hpp"
 #include "arbor/registration/lego_icp.hpp"
 #include "arbor/registration/ndt_icp.hpp"
 #include "commands.hpp"
@@ -246,17 +247,10 @@ class VerificationClouds {
   std::map<std::size_t, Cloud> sources_, targets_;
 };
 
-registration::NdtIcpConfig verification_config() {
-  registration::NdtIcpConfig config;
-  config.start_offsets_m = registration::along_track_offsets(2.4, 1.2);
-  config.start_yaws_rad = {-0.14, 0.14};
-  return config;
-}
-
 /// The paper's NDT-ICP with its ambiguity test, or LeGO-LOAM's single ICP.
 struct Verifier {
   bool ndt_icp = true;
-  registration::NdtIcpConfig ndt_icp_config = verification_config();
+  registration::NdtIcpConfig ndt_icp_config = pipeline::SlamConfig::default_ndt_icp();
   registration::LegoIcpConfig lego_config;
 };
 

@@ -56,15 +56,26 @@ TEST(NdtIcp, RecoversLargeInitialErrorsOnSimulatedVineyardPairs) {
   config.start_offsets_m = ar::along_track_offsets(2.4, 1.2);
   config.start_yaws_rad = {-0.14, 0.14};
   ar::IcpConfig icp_only = config.icp;
+  ar::NdtIcpConfig every_icp = config;  // no start shares another's ICP
+  every_icp.same_landing_m = every_icp.same_landing_rad = 0.0;
   const auto starts = guesses(pair.T_target_source, 8, 2.0, 0.5, 15.0);
   Rates ok;
   double ms = 0.0;
-  for (const auto& guess : starts) {
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    const Eigen::Isometry3d& guess = starts[i];
     const auto t0 = std::chrono::steady_clock::now();
     const ar::RegistrationResult r = ar::ndt_icp_align(pair.source, pair.target, guess, config);
     ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ok.ndt_icp += success(r, pair.T_target_source) && ar::accepted(r, config);
     ok.icp += success(ar::icp_align(pair.source, pair.target, guess, icp_only), pair.T_target_source);
+    if (i >= 3) continue;
+    // Starts that NDT brings to the same pose share one ICP: the verdict and the transform stay
+    // (checked on the first three guesses).
+    const ar::RegistrationResult unshared = ar::ndt_icp_align(pair.source, pair.target, guess, every_icp);
+    EXPECT_EQ(ar::accepted(r, config), ar::accepted(unshared, config));
+    const fx::PoseError apart = fx::pose_error(r.T_target_source, unshared.T_target_source);
+    EXPECT_LT(apart.trans_m, 0.01);
+    EXPECT_LT(apart.rot_deg, 0.1);
   }
   std::printf(
       "vineyard pair, %zu guesses within 2 m / 15 deg: NDT-ICP %d ok (%.0f ms each), ICP alone %d ok\n",

@@ -387,7 +387,8 @@ RegistrationResult ndt_align(const std::vector<Eigen::Vector3f>& source,
   result.T_target_source = T;
   const ScoreConstants k = score_constants(config.outlier_ratio, last.resolution_m());
   result.ndt_score = st.at_end.score / (-k.d1 * static_cast<double>(src.size()));
-  score_fitness(src, target, T, config.max_correspondence_distance_m, *arena, result);
+  if (config.score_result)
+    score_fitness(src, target, T, config.max_correspondence_distance_m, *arena, result);
   if (st.converged && !at_a_maximum(st.at_end)) {
     st.converged = false;
     st.failure = "the score's Hessian at the result is not negative definite (degenerate geometry)";

@@ -39,6 +39,9 @@ struct NdtConfig {
   double max_step = 0.1;       ///< longest line-search step (PCL's step size), m / rad
   /// Correspondence distance for the fitness and inlier ratio of the result, m.
   double max_correspondence_distance_m = 1.0;
+  /// Measure the result's fitness and inlier ratio (a KD-tree over the target per call); false leaves
+  /// them unset, for a caller that scores the result itself (NDT-ICP's starts).
+  bool score_result = true;
   int threads = 0;        ///< 0: all cores, 1: serial; the result does not depend on it
   void validate() const;  ///< throws std::invalid_argument("ndt.<field>: <why>")
 };

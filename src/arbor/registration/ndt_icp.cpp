@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -47,6 +48,7 @@ void NdtIcpConfig::validate() const {
   require(min_inlier_ratio >= 0.0 && min_inlier_ratio <= 1.0, "min_inlier_ratio", "must be in [0, 1]");
   require(max_alternative_ratio > 0.0 && max_alternative_ratio <= 1.0, "max_alternative_ratio",
           "must be in (0, 1]");
+  require(same_landing_m >= 0.0 && same_landing_rad >= 0.0, "same_landing", "must be >= 0");
   for (const auto& o : start_offsets_m) require(o.allFinite(), "start_offsets_m", "must be finite");
   for (const double y : start_yaws_rad) require(std::isfinite(y), "start_yaws_rad", "must be finite");
 }
@@ -64,25 +66,50 @@ std::vector<Eigen::Vector3d> along_track_offsets(double reach_m, double step_m) 
 
 namespace {
 
-// One start: NDT on the reduced clouds, then ICP on the clouds as given.
-RegistrationResult align_from(const std::vector<Eigen::Vector3f>& source,
-                              const std::vector<Eigen::Vector3f>& ndt_source,
-                              const std::vector<const NdtGrid*>& grids,
-                              const std::vector<Eigen::Vector3f>& ndt_target, const IcpTarget& icp_target,
-                              const Eigen::Isometry3d& guess, const NdtIcpConfig& config) {
-  RegistrationResult coarse;
-  if (!grids.empty()) coarse = ndt_align(ndt_source, grids, ndt_target, guess, config.ndt);
-  // NDT's pose is taken whenever it moved at all and stayed finite: it often stops at the
-  // iteration cap while already well inside ICP's basin.
-  const bool use_coarse = coarse.T_target_source.matrix().allFinite() && coarse.ndt_iterations > 0;
-  RegistrationResult r =
-      icp_align(source, icp_target, use_coarse ? coarse.T_target_source : guess, config.icp);
-  r.ndt_iterations = coarse.ndt_iterations;
-  r.iterations = coarse.ndt_iterations + r.icp_iterations;
-  r.ndt_score = coarse.ndt_score;
-  if (!use_coarse) {
-    const std::string why = grids.empty() ? "too few target cubes" : coarse.message;
-    r.message = "ndt: " + why + (r.message.empty() ? "" : "; icp: " + r.message);
+// Where NDT takes a start: its pose whenever it moved at all and stayed finite (it often stops at
+// the iteration cap while already well inside ICP's basin), else the start itself (note says why).
+struct Landing {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  RegistrationResult ndt;
+  std::string note;  ///< why NDT's pose was not taken; empty when it was
+};
+
+Landing ndt_landing(const std::vector<Eigen::Vector3f>& ndt_source, const std::vector<const NdtGrid*>& grids,
+                    const std::vector<Eigen::Vector3f>& ndt_target, const Eigen::Isometry3d& start,
+                    const NdtConfig& ndt) {
+  Landing l;
+  if (!grids.empty()) l.ndt = ndt_align(ndt_source, grids, ndt_target, start, ndt);
+  const bool moved = l.ndt.T_target_source.matrix().allFinite() && l.ndt.ndt_iterations > 0;
+  l.T = moved ? l.ndt.T_target_source : start;
+  if (!moved) l.note = "ndt: " + (grids.empty() ? std::string("too few target cubes") : l.ndt.message);
+  return l;
+}
+
+// ICP on the clouds as given from a landing, NDT's figures carried over.
+RegistrationResult refine(const std::vector<Eigen::Vector3f>& source, const IcpTarget& icp_target,
+                          const Landing& l, const NdtIcpConfig& config) {
+  RegistrationResult r = icp_align(source, icp_target, l.T, config.icp);
+  r.ndt_iterations = l.ndt.ndt_iterations;
+  r.iterations = l.ndt.ndt_iterations + r.icp_iterations;
+  r.ndt_score = l.ndt.ndt_score;
+  if (!l.note.empty()) r.message = l.note + (r.message.empty() ? "" : "; icp: " + r.message);
+  return r;
+}
+
+// The converged result with the lowest fitness, and the best fitness among the converged results
+// more than 0.5 m from it (the ambiguity test's rival).
+RegistrationResult best_of(const std::vector<RegistrationResult>& results) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < results.size(); ++i)
+    if (results[i].converged && (!results[best].converged || results[i].fitness < results[best].fitness))
+      best = i;
+  RegistrationResult r = results[best];
+  r.starts = static_cast<int>(results.size());
+  r.alternative_fitness = std::numeric_limits<double>::infinity();
+  for (const RegistrationResult& other : results) {
+    const double apart = (other.T_target_source.translation() - r.T_target_source.translation()).norm();
+    if (other.converged && apart > 0.5)
+      r.alternative_fitness = std::min(r.alternative_fitness, other.fitness);
   }
   return r;
 }
@@ -113,31 +140,33 @@ RegistrationResult ndt_icp_align(const std::vector<Eigen::Vector3f>& source,
     if (g.cells() > 0) stages.push_back(&g);
   if (!stages.empty() && stages.back() != &grids.back()) stages.clear();  // the final stage must be usable
   const IcpTarget icp_target(target, config.icp.normal_neighbours);
+  NdtConfig ndt = config.ndt;
+  ndt.score_result = false;  // ICP scores every result
+  // Starts that NDT brings to the same pose share one ICP (it would repeat itself).
+  std::vector<std::pair<Eigen::Isometry3d, RegistrationResult>> refined;
+  const auto from = [&](const Eigen::Isometry3d& start) {
+    const Landing l = ndt_landing(ndt_source, stages, ndt_target, start, ndt);
+    for (const auto& [T, r] : refined) {
+      const Eigen::Isometry3d d = T.inverse() * l.T;
+      if (d.translation().norm() <= config.same_landing_m &&
+          Eigen::AngleAxisd(d.linear()).angle() <= config.same_landing_rad)
+        return r;
+    }
+    refined.emplace_back(l.T, refine(source, icp_target, l, config));
+    return refined.back().second;
+  };
 
   std::vector<Eigen::Vector3d> offsets{Eigen::Vector3d::Zero()};
   offsets.insert(offsets.end(), config.start_offsets_m.begin(), config.start_offsets_m.end());
   std::vector<double> yaws{0.0};
   yaws.insert(yaws.end(), config.start_yaws_rad.begin(), config.start_yaws_rad.end());
+  const auto start_at = [&](double yaw, const Eigen::Vector3d& offset) {
+    return guess * Eigen::Translation3d(offset) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
+  };
   std::vector<RegistrationResult> results;
-  for (const double yaw : yaws) {
-    for (const Eigen::Vector3d& offset : offsets) {
-      const Eigen::Isometry3d start =
-          guess * Eigen::Translation3d(offset) * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ());
-      results.push_back(align_from(source, ndt_source, stages, ndt_target, icp_target, start, config));
-    }
-  }
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < results.size(); ++i)
-    if (results[i].converged && (!results[best].converged || results[i].fitness < results[best].fitness))
-      best = i;
-  RegistrationResult r = results[best];
-  r.starts = static_cast<int>(results.size());
-  for (const RegistrationResult& other : results) {
-    const double apart = (other.T_target_source.translation() - r.T_target_source.translation()).norm();
-    if (other.converged && apart > 0.5)
-      r.alternative_fitness = std::min(r.alternative_fitness, other.fitness);
-  }
-  return r;
+  for (const double yaw : yaws)
+    for (const Eigen::Vector3d& offset : offsets) results.push_back(from(start_at(yaw, offset)));
+  return best_of(results);
 }
 
 bool accepted(const RegistrationResult& result, const NdtIcpConfig& config) {

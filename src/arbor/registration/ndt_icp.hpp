@@ -37,6 +37,10 @@ struct NdtIcpConfig {
   std::vector<double> start_yaws_rad;
   /// Accepted only when fitness <= this x alternative_fitness (an unambiguous solution).
   double max_alternative_ratio = 0.9;
+  /// Two starts whose NDT landings are this close share one ICP (m, rad): ICP from the same pose
+  /// would find the same solution again (0: an ICP for every start).
+  double same_landing_m = 0.02;
+  double same_landing_rad = 0.002;
   void validate() const;  ///< throws std::invalid_argument naming the field
 
   /// ICP from NDT's result: correspondences within 0.5 m (1 m lets a vine row slide by one plant).
