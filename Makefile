@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine format format-check clean
+.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine bench-realtime format format-check clean
 
 all: build
 
@@ -47,6 +47,14 @@ bench: bench-deps configure
 BENCH_DIR ?= bench-out
 bench-serpentine: build
 	@bash scripts/bench_serpentine.sh $(ARBOR) $(BENCH_DIR)
+
+# What loop closure costs the scan thread: loam, lego, sc-ndt-icp (loop thread) and sc-ndt-icp with
+# loop closure inline, on one simulated recording, one table with ratios to loam.
+# ROUTE=short (default, ~3 min) or serpentine (~45 min); SENSOR=os1-64 (default) or hdl-64e.
+ROUTE ?= short
+SENSOR ?= os1-64
+bench-realtime: build
+	@bash scripts/bench_realtime.sh $(ARBOR) $(BENCH_DIR)/realtime $(ROUTE) $(SENSOR)
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -256,8 +256,9 @@ void LoopFlags::add_to(CLI::App& sub) {
                  "background (default: a thread beside the front end) or inline (on the scan thread); the "
                  "outputs are the same")
       ->check(CLI::IsMember({"background", "inline"}));
-  sub.add_option("--loop-delay", apply_delay,
-                 "Keyframes after which a loop's correction reaches the online pose (default 10; 0: at once)")
+  sub.add_option(
+         "--loop-delay", apply_delay,
+         "Keyframes after which a loop's correction reaches the online pose (default 100; 0: at once)")
       ->check(CLI::NonNegativeNumber);
 }
 

@@ -53,6 +53,7 @@ SlamConfig injecting_config() {
   // accepts overlapping views within a row (NDT-ICP's ambiguity test rightly does not: along a row
   // a solution one vine off fits about as well).
   SlamConfig c = SlamConfig::for_mode("lego");
+  c.schedule.apply_delay_keyframes = 10;  // the recording has about 20 keyframes
   c.inject.generator = [](const Slam&, std::size_t query) {
     std::vector<InjectedLoop> out;
     if (query >= 3 && query % 2 == 0) {

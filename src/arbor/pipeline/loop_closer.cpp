@@ -64,10 +64,21 @@ LoopCloser::~LoopCloser() = default;
 LoopCloser::LoopCloser(LoopCloser&&) noexcept = default;
 LoopCloser& LoopCloser::operator=(LoopCloser&&) noexcept = default;
 
-LoopOutcome LoopCloser::process(const LoopJob& job) {
+void LoopCloser::prepare(LoopJob& job) const {
+  if (job.cloud) return;
+  if (!job.scan) throw std::invalid_argument("LoopCloser: a job without its scan");
+  const auto start = std::chrono::steady_clock::now();
+  job.cloud = std::make_shared<const PointCloud>(keyframe_cloud(*job.scan, config_.keyframe_leaf_m));
+  if (config_.detector == LoopDetectorKind::ScanContext)
+    job.context = loop::make_scan_context(job.scan->points, detectors_->scan_context.config().descriptor);
+  job.scan.reset();
+  job.prepare_ms = ms_since(start);
+}
+
+LoopOutcome LoopCloser::process(LoopJob job) {
   const std::size_t k = keyframes_.size();
   if (job.keyframe != k) throw std::invalid_argument("LoopCloser: keyframes out of order");
-  if (!job.scan) throw std::invalid_argument("LoopCloser: a job without its scan");
+  prepare(job);
   const auto start = std::chrono::steady_clock::now();
   LoopOutcome out;
   out.keyframe = k;
@@ -76,7 +87,7 @@ LoopOutcome LoopCloser::process(const LoopJob& job) {
   kf.stamp_s = job.stamp_s;
   kf.T_odom_lidar = job.T_odom_lidar;
   kf.path_m = job.path_m;
-  kf.cloud = std::make_shared<const PointCloud>(keyframe_cloud(*job.scan, config_.keyframe_leaf_m));
+  kf.cloud = job.cloud;
   out.cloud = kf.cloud;
   graph_.add_node(k, T_map_odom * kf.T_odom_lidar, k == 0);
   if (k > 0) {
@@ -87,14 +98,14 @@ LoopOutcome LoopCloser::process(const LoopJob& job) {
   keyframes_.push_back(std::move(kf));
 
   if (config_.detector == LoopDetectorKind::ScanContext)
-    detectors_->scan_context.add(job.scan->points, job.stamp_s);
+    detectors_->scan_context.add(std::move(*job.context), job.stamp_s);
   std::optional<Proposal> p;
   if (config_.detector != LoopDetectorKind::None) p = propose_loop(k);
   if (p && !p->record.gated) verify_loop(p->record, p->guess);
   if (p) out.loops.push_back(p->record);
   // Injected after the detector's, each on the graph as it stood before this keyframe's loops.
   for (const InjectedLoop& injection : job.injections) out.loops.push_back(injected_loop(injection));
-  out.loop_ms = ms_since(start);
+  out.loop_ms = job.prepare_ms + ms_since(start);
 
   bool added = false;
   const auto add = [&](const LoopRecord& loop) {

@@ -16,6 +16,7 @@
 #include "arbor/backend/pose_graph.hpp"
 #include "arbor/backend/pose_graph_optimizer.hpp"
 #include "arbor/core/point_cloud.hpp"
+#include "arbor/loop/scan_context.hpp"
 #include "arbor/pipeline/loop_injection.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
@@ -47,6 +48,10 @@ struct LoopJob {
   double path_m = 0.0;                     ///< odometry path from the first keyframe
   std::shared_ptr<const PointCloud> scan;  ///< as the front end registered it (deskewed when it was)
   std::vector<InjectedLoop> injections;    ///< SlamConfig::inject's candidates for this keyframe
+  /// What LoopCloser::prepare makes of the scan (then released): the cloud kept, the descriptor.
+  std::shared_ptr<const PointCloud> cloud;
+  std::optional<loop::ScanContext> context;
+  double prepare_ms = 0.0;
 };
 
 /// What loop closure made of a job.
@@ -72,9 +77,13 @@ class LoopCloser {
   LoopCloser(LoopCloser&&) noexcept;
   LoopCloser& operator=(LoopCloser&&) noexcept;
 
-  /// Adds the keyframe to the graph, closes its loops and optimises when one was accepted. Jobs come
-  /// in keyframe order (std::invalid_argument otherwise).
-  LoopOutcome process(const LoopJob& job);
+  /// The part of a job that depends on its scan alone (the keyframe cloud, the Scan Context
+  /// descriptor), done ahead so that a queued job need not hold the whole scan; releases job.scan.
+  /// Reads the config only: safe on another thread than process().
+  void prepare(LoopJob& job) const;
+  /// Adds the keyframe to the graph, closes its loops and optimises when one was accepted (preparing
+  /// the job first if it was not). Jobs come in keyframe order (std::invalid_argument otherwise).
+  LoopOutcome process(LoopJob job);
   /// The final optimisation (warm-started) when the graph has a loop edge; every keyframe's pose
   /// afterwards, or empty when nothing was optimised.
   std::vector<Eigen::Isometry3d> finish(std::vector<std::string>& warnings);

@@ -6,7 +6,10 @@
 namespace arbor::pipeline {
 
 LoopWorker::LoopWorker(const SlamConfig& config, bool background) : closer_(config), background_(background) {
-  if (background_) thread_ = std::thread([this] { run(); });
+  if (background_) {
+    prepare_thread_ = std::thread([this] { run_prepare(); });
+    close_thread_ = std::thread([this] { run_close(); });
+  }
 }
 
 LoopWorker::~LoopWorker() {
@@ -15,13 +18,14 @@ LoopWorker::~LoopWorker() {
     stop_ = true;
   }
   changed_.notify_all();
-  if (thread_.joinable()) thread_.join();
+  if (prepare_thread_.joinable()) prepare_thread_.join();
+  if (close_thread_.joinable()) close_thread_.join();
 }
 
 void LoopWorker::submit(LoopJob job) {
   ++submitted_;
   if (!background_) {
-    LoopOutcome out = closer_.process(job);
+    LoopOutcome out = closer_.process(std::move(job));
     const std::lock_guard<std::mutex> lock(mutex_);
     done_.push_back(std::move(out));
     return;
@@ -33,7 +37,7 @@ void LoopWorker::submit(LoopJob job) {
   changed_.notify_all();
 }
 
-void LoopWorker::run() {
+void LoopWorker::run_prepare() {
   for (;;) {
     LoopJob job;
     {
@@ -42,12 +46,41 @@ void LoopWorker::run() {
       if (stop_) return;
       job = std::move(jobs_.front());
       jobs_.pop_front();
-      busy_ = true;
+      preparing_ = true;
+    }
+    std::exception_ptr failure;
+    try {
+      closer_.prepare(job);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      if (failure)
+        failure_ = failure;
+      else
+        prepared_.push_back(std::move(job));
+      preparing_ = false;
+    }
+    changed_.notify_all();
+  }
+}
+
+void LoopWorker::run_close() {
+  for (;;) {
+    LoopJob job;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [this] { return stop_ || (!prepared_.empty() && !failure_); });
+      if (stop_) return;
+      job = std::move(prepared_.front());
+      prepared_.pop_front();
+      closing_ = true;
     }
     std::optional<LoopOutcome> out;
     std::exception_ptr failure;
     try {
-      out = closer_.process(job);
+      out = closer_.process(std::move(job));
     } catch (...) {
       failure = std::current_exception();
     }
@@ -55,7 +88,7 @@ void LoopWorker::run() {
       const std::lock_guard<std::mutex> lock(mutex_);
       if (out) done_.push_back(std::move(*out));
       if (failure) failure_ = failure;
-      busy_ = false;
+      closing_ = false;
     }
     changed_.notify_all();
   }
@@ -94,7 +127,8 @@ std::size_t LoopWorker::pending() const {
 
 void LoopWorker::wait_idle() const {
   std::unique_lock<std::mutex> lock(mutex_);
-  changed_.wait(lock, [this] { return (jobs_.empty() && !busy_) || failure_; });
+  changed_.wait(
+      lock, [this] { return (jobs_.empty() && prepared_.empty() && !preparing_ && !closing_) || failure_; });
   if (failure_) std::rethrow_exception(failure_);
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 // Loop closure beside the front end: a LoopCloser on a thread of its own behind a narrow queue
 // (keyframe jobs in, outcomes out, both in keyframe order), as LeGO-LOAM and LIO-SAM run theirs.
+// A second, light thread prepares each job as it comes (LoopCloser::prepare: the keyframe cloud
+// and the descriptor), so that jobs queued behind a long verification hold a compact cloud, not a
+// whole scan.
 // The scan thread never runs detection, registration or the pose graph; it only hands over a job
 // and picks up outcomes. Since the closer's outcomes depend on the jobs alone, the outcomes are
 // the same whether they were computed on the worker thread or inline (background = false), and
@@ -46,7 +49,8 @@ class LoopWorker {
   std::size_t optimizations() const;
 
  private:
-  void run();
+  void run_prepare();
+  void run_close();
   void wait_idle() const;
   void rethrow_failure();
 
@@ -54,12 +58,13 @@ class LoopWorker {
   bool background_;
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
-  std::deque<LoopJob> jobs_;
+  std::deque<LoopJob> jobs_;      ///< submitted, to prepare
+  std::deque<LoopJob> prepared_;  ///< to close
   std::deque<LoopOutcome> done_;
   std::size_t submitted_ = 0, taken_ = 0;
-  bool busy_ = false, stop_ = false;
+  bool preparing_ = false, closing_ = false, stop_ = false;
   std::exception_ptr failure_;
-  std::thread thread_;
+  std::thread prepare_thread_, close_thread_;
 };
 
 }  // namespace arbor::pipeline

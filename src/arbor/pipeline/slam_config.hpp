@@ -28,8 +28,10 @@ struct LoopSchedule {
   bool background = true;
   /// Keyframe k's loop outcome is applied to the online pose when keyframe k + apply_delay_keyframes
   /// is added, and the scan thread waits for it only if it is not ready by then: every output is
-  /// then the same on every run. 0: at once (the scan waits for its own loop closure).
-  int apply_delay_keyframes = 10;
+  /// then the same on every run. 0: at once (the scan waits for its own loop closure). 100 keyframes
+  /// (about 100 m) cover a verification burst at a revisit: with 10, scans on the short route waited
+  /// up to 0.96 s for a late outcome; with 100, never (bench_realtime.sh).
+  int apply_delay_keyframes = 100;
   /// A live topic: each outcome applied as soon as it is ready, the scan thread never waits (the
   /// online poses then depend on timing; the final ones do not).
   bool live = false;
