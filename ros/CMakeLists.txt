@@ -10,7 +10,7 @@ target_link_libraries(arbor_node PRIVATE arbor_ros_node arbor_warnings)
 
 if(ARBOR_BUILD_TESTS)
   add_executable(test_ros_node test/test_node_integration.cpp)
-  target_link_libraries(test_ros_node PRIVATE arbor_ros_node arbor::eval arbor_test_support GTest::gtest_main
+  target_link_libraries(test_ros_node PRIVATE arbor_ros_node arbor::eval arbor_test_support nlohmann_json::nlohmann_json GTest::gtest_main
                                               arbor_warnings)
   target_compile_definitions(test_ros_node PRIVATE ARBOR_NODE_BINARY="$<TARGET_FILE:arbor_node>")
   add_dependencies(test_ros_node arbor_node arbor)

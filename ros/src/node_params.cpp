@@ -29,6 +29,7 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   nh.param("path_publish_period_s", p.path_period_s, p.path_period_s);
   nh.param("queue_size", p.queue_size, p.queue_size);
   nh.param("save_on_exit", p.save_on_exit, p.save_on_exit);
+  nh.param("min_loop_age_s", p.min_loop_age_s, p.min_loop_age_s);
   const auto& modes = pipeline::slam_modes();
   require(std::find(modes.begin(), modes.end(), p.mode) != modes.end(), "mode",
           "unknown mode '" + p.mode + "' (loam, lego, sc-ndt-icp)");
@@ -54,6 +55,7 @@ pipeline::SlamConfig slam_config_of(const NodeParams& p) {
   // A live topic: loop closure on its own thread, each correction applied as soon as it is ready;
   // a callback never waits for it.
   config.schedule.live = true;
+  if (p.min_loop_age_s >= 0.0) config.min_loop_age_s = p.min_loop_age_s;
   return config;
 }
 

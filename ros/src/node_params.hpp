@@ -22,6 +22,9 @@ struct NodeParams {
   double path_period_s = 1.0;            ///< ~path_publish_period_s
   int queue_size = 200;                  ///< ~queue_size: scans buffered while one is processed
   bool save_on_exit = true;              ///< ~save_on_exit: write the outputs when the node shuts down
+  /// ~min_loop_age_s: a loop's match is at least this much older than the query (LeGO-LOAM's
+  /// historyKeyframeSearchTimeDiff; the pipeline's default when < 0).
+  double min_loop_age_s = -1.0;
 };
 
 /// Reads ~ parameters. Throws io::ConfigError naming the parameter for a bad value.

@@ -1,8 +1,12 @@
 #include "slam_node.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 
+#include "arbor/io/error.hpp"
 #include "arbor/io/g2o.hpp"
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/trajectory_io.hpp"
@@ -30,9 +34,12 @@ SlamNode::SlamNode(::ros::NodeHandle nh, ::ros::NodeHandle private_nh)
 
 void SlamNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
   pipeline::SlamFrameResult r;
+  const auto start = std::chrono::steady_clock::now();
   try {
     const PointCloud scan = arbor::ros::from_point_cloud2(*msg, cloud_sub_.getTopic());
     r = slam_.process(scan);
+    callback_ms_.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   } catch (const std::exception& e) {
     // A bad scan (an unreadable layout, a stamp from the past) costs that scan only.
     ++skipped_;
@@ -41,6 +48,13 @@ void SlamNode::on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg) {
     return;
   }
   for (const auto& w : r.frontend.warnings) ROS_WARN_THROTTLE(5.0, "arbor_node: %s", w.c_str());
+  const std::size_t frame = slam_.frames() - 1;
+  for (const auto& loop : r.loops) {
+    if (!loop.registered) continue;
+    ++loops_registered_;
+    loops_applied_with_their_scan_ += slam_.keyframes()[loop.query].frame == frame ? 1 : 0;
+  }
+  loop_wait_ms_ += r.loop_wait_ms;
   const double dt_s = scans_ == 0 ? 0.0 : msg->header.stamp.toSec() - last_stamp_s_;
   last_stamp_s_ = msg->header.stamp.toSec();
   ++scans_;
@@ -95,9 +109,24 @@ std::vector<std::string> SlamNode::save() {
   note(dir / "map.pcd");
   io::write_g2o(dir / "graph.g2o", slam_.graph());
   note(dir / "graph.g2o");
+  write_stats(dir / "node_stats.json");
+  note(dir / "node_stats.json");
   ROS_INFO("arbor_node: %zu scans (%zu skipped), %zu loops accepted, saved to %s", scans_, skipped_,
            accepted_loops_, dir.string().c_str());
   return written;
+}
+
+void SlamNode::write_stats(const fs::path& file) const {
+  std::vector<double> ms = callback_ms_;
+  std::sort(ms.begin(), ms.end());
+  const double median = ms.empty() ? 0.0 : ms[ms.size() / 2], max = ms.empty() ? 0.0 : ms.back();
+  std::ofstream out(file);
+  out << "{\"scans\": " << scans_ << ", \"skipped\": " << skipped_
+      << ", \"loops_accepted\": " << accepted_loops_ << ", \"loops_registered\": " << loops_registered_
+      << ", \"loops_applied_with_their_scan\": " << loops_applied_with_their_scan_
+      << ", \"loop_wait_ms\": " << loop_wait_ms_ << ", \"callback_ms\": {\"median\": " << median
+      << ", \"max\": " << max << "}}\n";
+  if (!out) throw io::FileError(file, "", "cannot write");
 }
 
 bool SlamNode::on_save(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {

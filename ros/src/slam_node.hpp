@@ -8,6 +8,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@ class SlamNode {
   bool on_save(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   void publish(const pipeline::SlamFrameResult& r, const ::ros::Time& stamp, double dt_s);
   void publish_map(const ::ros::Time& stamp);
+  void write_stats(const std::filesystem::path& file) const;
 
   NodeParams params_;
   pipeline::Slam slam_;
@@ -40,6 +42,11 @@ class SlamNode {
   ::ros::ServiceServer save_srv_;
   tf2_ros::TransformBroadcaster tf_;
   std::size_t scans_ = 0, skipped_ = 0, accepted_loops_ = 0;
+  /// What the callbacks cost, for node_stats.json: their wall times, and the registered loops whose
+  /// outcome was applied in the callback of their own keyframe's scan (it would have waited).
+  std::vector<double> callback_ms_;
+  std::size_t loops_registered_ = 0, loops_applied_with_their_scan_ = 0;
+  double loop_wait_ms_ = 0.0;
   double last_stamp_s_ = 0.0;
   ::ros::WallTime last_map_, last_path_;
 };

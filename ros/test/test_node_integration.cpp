@@ -1,6 +1,9 @@
 // The ROS1 node end to end: a private roscore on a free port, arbor_node listening, `rosbag play` of
-// a bag written from simulator scans; the odometry topic and the saved map and trajectory are
-// checked against the simulator's ground truth, and SIGINT still saves.
+// a bag written from simulator scans at 1x (10 Hz); the odometry topic and the saved map and
+// trajectory are checked against the simulator's ground truth, and SIGINT still saves. Loops close
+// while the bag plays (LeGO-LOAM's search with a 5 s minimum age finds old-enough keyframes behind
+// the robot on the 20 s route): every scan still gets its pose, and no callback waited for loop
+// closure (node_stats.json).
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
@@ -28,6 +31,7 @@
 #include "arbor/io/ply.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "child_process.hpp"
+#include "json_support.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -125,9 +129,10 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
     ASSERT_TRUE(bad.wait_for(30s));
     EXPECT_EQ(bad.exit_code(), 2);
   }
-  arbor::test::ChildProcess node({ARBOR_NODE_BINARY, "__name:=arbor", "points:=/points", "_mode:=sc-ndt-icp",
-                                  "_output_dir:=" + out.string(), "_map_publish_period_s:=2.0"},
-                                 log.string());
+  arbor::test::ChildProcess node(
+      {ARBOR_NODE_BINARY, "__name:=arbor", "points:=/points", "_mode:=lego", "_min_loop_age_s:=5.0",
+       "_output_dir:=" + out.string(), "_map_publish_period_s:=2.0"},
+      log.string());
   Received odom;
   ros::NodeHandle nh;
   ros::Subscriber sub = nh.subscribe<nav_msgs::Odometry>(
@@ -200,6 +205,17 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
   std::printf(
       "node: %zu of %zu scans, odometry topic RMSE %.3f m, saved trajectory RMSE %.3f m, map error %.3f m\n",
       odom.size(), scans, odom_rmse, saved_rmse, err.mean_m);
+
+  // Loop closure ran beside the callbacks: loops were registered and accepted while the bag played,
+  // and none of their outcomes came back within the callback of its own scan (a callback that
+  // waited for its loop closure would have applied it there).
+  const nlohmann::json stats = arbor::test::read_json(out / "node_stats.json");
+  std::printf("node stats: %s\n", stats.dump().c_str());
+  EXPECT_EQ(stats["scans"].get<std::size_t>(), scans);
+  EXPECT_GE(stats["loops_registered"].get<std::size_t>(), 3u);
+  EXPECT_GE(stats["loops_accepted"].get<std::size_t>(), 1u);
+  EXPECT_EQ(stats["loops_applied_with_their_scan"].get<std::size_t>(), 0u);
+  EXPECT_EQ(stats["loop_wait_ms"].get<double>(), 0.0);
 
   // SIGINT: the node saves once more and exits cleanly.
   fs::remove(out / "map.pcd");

@@ -74,6 +74,7 @@ class Slam {
   PointCloud map() const;
 
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+  std::size_t frames() const { return frames_.size(); }  ///< scans processed
   /// The loop records applied so far (all after finish()), in keyframe order.
   const std::vector<LoopRecord>& loops() const { return loops_; }
   /// Loop closure's graph and solve count: they wait for the loop thread to be idle.
