@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 struct FrameStats {
   std::vector<double> ms;
   frontend::FrontendTimings stage_sum;
-  double loop_ms = 0.0, optimization_ms = 0.0, max_loop_ms = 0.0, loop_wait_ms = 0.0, max_loop_wait_ms = 0.0;
+  double loop_wait_ms = 0.0, max_loop_wait_ms = 0.0;
   std::size_t keyframes = 0, warnings = 0;
   void add(const pipeline::SlamFrameResult& r, double ms_frame) {
     ms.push_back(ms_frame);
@@ -43,9 +43,6 @@ struct FrameStats {
     stage_sum.features_ms += t.features_ms;
     stage_sum.odometry_ms += t.odometry_ms;
     stage_sum.mapping_ms += t.mapping_ms;
-    loop_ms += r.loop_ms;
-    optimization_ms += r.optimization_ms;
-    max_loop_ms = std::max(max_loop_ms, r.loop_ms + r.optimization_ms);
     loop_wait_ms += r.loop_wait_ms;
     max_loop_wait_ms = std::max(max_loop_wait_ms, r.loop_wait_ms);
     keyframes += r.is_keyframe;
@@ -204,8 +201,8 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
             {"features", s.features_ms / n},
             {"odometry", s.odometry_ms / n},
             {"mapping", s.mapping_ms / n},
-            {"loop_closure", f.loop_ms / n},
-            {"optimization", f.optimization_ms / n},
+            {"loop_closure", slam.loop_totals().loop_ms / n},
+            {"optimization", slam.loop_totals().optimization_ms / n},
             {"loop_wait", f.loop_wait_ms / n}}},
           {"loops",
            {{"proposed", slam.loops().size()},
@@ -214,7 +211,7 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
             {"registered", registered},
             {"accepted", accepted},
             {"optimizations", slam.optimizations()},
-            {"slowest_keyframe_ms", f.max_loop_ms},
+            {"slowest_keyframe_ms", slam.loop_totals().slowest_keyframe_ms},
             {"longest_wait_ms", f.max_loop_wait_ms},
             {"background", c.schedule.background},
             {"apply_delay_keyframes", c.schedule.apply_delay_keyframes}}},

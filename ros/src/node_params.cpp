@@ -55,6 +55,7 @@ pipeline::SlamConfig slam_config_of(const NodeParams& p) {
   // A live topic: loop closure on its own thread, each correction applied as soon as it is ready;
   // a callback never waits for it.
   config.schedule.live = true;
+  config.schedule.background_threads = 1;  // the other cores stay with the scan callbacks
   if (p.min_loop_age_s >= 0.0) config.min_loop_age_s = p.min_loop_age_s;
   return config;
 }

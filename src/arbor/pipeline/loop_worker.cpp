@@ -5,7 +5,19 @@
 
 namespace arbor::pipeline {
 
-LoopWorker::LoopWorker(const SlamConfig& config, bool background) : closer_(config), background_(background) {
+namespace {
+
+SlamConfig loop_thread_config(SlamConfig c, bool background) {
+  if (!background) return c;
+  const int n = c.schedule.background_threads;
+  c.ndt_icp.ndt.threads = c.ndt_icp.icp.threads = c.lego_icp.icp.threads = n;
+  return c;
+}
+
+}  // namespace
+
+LoopWorker::LoopWorker(const SlamConfig& config, bool background)
+    : closer_(loop_thread_config(config, background)), background_(background) {
   if (background_) {
     prepare_thread_ = std::thread([this] { run_prepare(); });
     close_thread_ = std::thread([this] { run_close(); });

@@ -94,6 +94,10 @@ void Slam::apply(LoopOutcome o, SlamFrameResult& out) {
   ++out.applied_keyframes;
   out.loop_ms += o.loop_ms;
   out.optimization_ms += o.optimization_ms;
+  loop_totals_.loop_ms += o.loop_ms;
+  loop_totals_.optimization_ms += o.optimization_ms;
+  loop_totals_.slowest_keyframe_ms =
+      std::max(loop_totals_.slowest_keyframe_ms, o.loop_ms + o.optimization_ms);
   for (std::string& w : o.warnings) out.frontend.warnings.push_back(std::move(w));
 }
 

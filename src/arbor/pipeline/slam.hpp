@@ -75,6 +75,12 @@ class Slam {
 
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
   std::size_t frames() const { return frames_.size(); }  ///< scans processed
+  /// Loop closure's work over the outcomes applied so far (all after finish()), on its thread: the
+  /// detection and verification, the pose graph, and the slowest keyframe (both together), ms.
+  struct LoopTotals {
+    double loop_ms = 0.0, optimization_ms = 0.0, slowest_keyframe_ms = 0.0;
+  };
+  const LoopTotals& loop_totals() const { return loop_totals_; }
   /// The loop records applied so far (all after finish()), in keyframe order.
   const std::vector<LoopRecord>& loops() const { return loops_; }
   /// Loop closure's graph and solve count: they wait for the loop thread to be idle.
@@ -105,6 +111,7 @@ class Slam {
   std::vector<Frame> frames_;
   std::vector<LoopRecord> loops_;
   std::vector<Eigen::Isometry3d> poses_;  ///< T_map_keyframe of the keyframes applied
+  LoopTotals loop_totals_;
 };
 
 }  // namespace arbor::pipeline

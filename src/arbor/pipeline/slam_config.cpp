@@ -69,6 +69,7 @@ void SlamConfig::validate() const {
   require(online_window_keyframes >= 0, "online_window_keyframes", "must be >= 0 (0: the whole graph)");
   require(positive(online_function_tolerance), "online_function_tolerance", "must be > 0");
   require(online_max_iterations >= 1, "online_max_iterations", "must be >= 1");
+  require(schedule.background_threads >= 0, "schedule.background_threads", "must be >= 0 (0: all cores)");
   require(schedule.apply_delay_keyframes >= 0, "schedule.apply_delay_keyframes", "must be >= 0");
 }
 

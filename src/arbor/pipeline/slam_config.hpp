@@ -35,6 +35,11 @@ struct LoopSchedule {
   /// A live topic: each outcome applied as soon as it is ready, the scan thread never waits (the
   /// online poses then depend on timing; the final ones do not).
   bool live = false;
+  /// Threads of loop closure's registrations when it runs in the background (0: all cores); the
+  /// results do not depend on it. All cores finish a recording soonest; one keeps the other cores for
+  /// the front end (the ROS node's choice). Short route, 2 cores: wall 1.56x / 2.05x loam's, time per
+  /// scan p95 1.57x / 1.46x loam's (bench_realtime.sh).
+  int background_threads = 0;
 };
 
 /// "none" | "euclidean" | "sc", and "icp" | "ndt-icp"; std::invalid_argument otherwise.
