@@ -40,6 +40,17 @@ struct LoopRecord {
   bool forced = false;    ///< injected with force_accept: accepted without the gate or a registration
 };
 
+/// A keyframe as the pipeline and loop closure keep it.
+struct Keyframe {
+  std::size_t frame = 0;  ///< index of its scan (Slam's; loop closure does not need it)
+  double stamp_s = 0.0;
+  Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
+  double path_m = 0.0;  ///< odometry path from the first keyframe
+  /// In its LiDAR frame, voxel-downsampled (keyframe_leaf_m). In Slam::keyframes() null until the
+  /// keyframe's loop outcome is applied (always set after finish()).
+  std::shared_ptr<const PointCloud> cloud;
+};
+
 /// A new keyframe handed to loop closure.
 struct LoopJob {
   std::size_t keyframe = 0;  ///< 0, 1, 2, ... in order
@@ -93,12 +104,6 @@ class LoopCloser {
   std::size_t size() const { return keyframes_.size(); }
 
  private:
-  struct Keyframe {
-    double stamp_s = 0.0;
-    Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
-    double path_m = 0.0;
-    std::shared_ptr<const PointCloud> cloud;
-  };
   struct Proposal {
     LoopRecord record;
     Eigen::Isometry3d guess = Eigen::Isometry3d::Identity();  ///< of T_match_query

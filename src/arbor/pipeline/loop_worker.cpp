@@ -1,5 +1,7 @@
 #include "arbor/pipeline/loop_worker.hpp"
 
+#include <functional>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
@@ -49,20 +51,22 @@ void LoopWorker::submit(LoopJob job) {
   changed_.notify_all();
 }
 
-void LoopWorker::run_prepare() {
+template <typename Work>
+void LoopWorker::run_stage(std::deque<LoopJob>& in, bool& busy, const Work& work) {
   for (;;) {
     LoopJob job;
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [this] { return stop_ || (!jobs_.empty() && !failure_); });
+      changed_.wait(lock, [&] { return stop_ || (!in.empty() && !failure_); });
       if (stop_) return;
-      job = std::move(jobs_.front());
-      jobs_.pop_front();
-      preparing_ = true;
+      job = std::move(in.front());
+      in.pop_front();
+      busy = true;
     }
     std::exception_ptr failure;
+    std::function<void()> hand_over;  // runs under the lock
     try {
-      closer_.prepare(job);
+      hand_over = work(job);
     } catch (...) {
       failure = std::current_exception();
     }
@@ -71,39 +75,25 @@ void LoopWorker::run_prepare() {
       if (failure)
         failure_ = failure;
       else
-        prepared_.push_back(std::move(job));
-      preparing_ = false;
+        hand_over();
+      busy = false;
     }
     changed_.notify_all();
   }
 }
 
+void LoopWorker::run_prepare() {
+  run_stage(jobs_, preparing_, [this](LoopJob& job) -> std::function<void()> {
+    closer_.prepare(job);
+    return [this, &job] { prepared_.push_back(std::move(job)); };
+  });
+}
+
 void LoopWorker::run_close() {
-  for (;;) {
-    LoopJob job;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [this] { return stop_ || (!prepared_.empty() && !failure_); });
-      if (stop_) return;
-      job = std::move(prepared_.front());
-      prepared_.pop_front();
-      closing_ = true;
-    }
-    std::optional<LoopOutcome> out;
-    std::exception_ptr failure;
-    try {
-      out = closer_.process(std::move(job));
-    } catch (...) {
-      failure = std::current_exception();
-    }
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      if (out) done_.push_back(std::move(*out));
-      if (failure) failure_ = failure;
-      closing_ = false;
-    }
-    changed_.notify_all();
-  }
+  run_stage(prepared_, closing_, [this](LoopJob& job) -> std::function<void()> {
+    auto out = std::make_shared<LoopOutcome>(closer_.process(std::move(job)));
+    return [this, out] { done_.push_back(std::move(*out)); };
+  });
 }
 
 void LoopWorker::rethrow_failure() {

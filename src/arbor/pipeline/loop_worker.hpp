@@ -49,6 +49,10 @@ class LoopWorker {
   std::size_t optimizations() const;
 
  private:
+  /// One thread's loop: the next job of `in`, `work` on it outside the lock (it returns what hands
+  /// the result over, run under the lock), or the failure recorded for the caller.
+  template <typename Work>
+  void run_stage(std::deque<LoopJob>& in, bool& busy, const Work& work);
   void run_prepare();
   void run_close();
   void wait_idle() const;

@@ -38,16 +38,6 @@ struct SlamFrameResult {
   double loop_wait_ms = 0.0;          ///< what this scan waited for loop closure (a late outcome)
 };
 
-struct Keyframe {
-  std::size_t frame = 0;  ///< index of its scan
-  double stamp_s = 0.0;
-  Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
-  double path_m = 0.0;  ///< odometry path from the first keyframe
-  /// In its LiDAR frame, voxel-downsampled (keyframe_leaf_m); null until its loop closure is applied
-  /// (always set after finish()).
-  std::shared_ptr<const PointCloud> cloud;
-};
-
 class Slam {
  public:
   explicit Slam(const SlamConfig& config);
