@@ -68,7 +68,7 @@ void LoopCloser::prepare(LoopJob& job) const {
   if (job.cloud) return;
   if (!job.scan) throw std::invalid_argument("LoopCloser: a job without its scan");
   const auto start = std::chrono::steady_clock::now();
-  job.cloud = std::make_shared<const PointCloud>(keyframe_cloud(*job.scan, config_.keyframe_leaf_m));
+  job.cloud = std::make_shared<const CompactCloud>(keyframe_cloud(*job.scan, config_.keyframe_leaf_m));
   if (config_.detector == LoopDetectorKind::ScanContext)
     job.context = loop::make_scan_context(job.scan->points, detectors_->scan_context.config().descriptor);
   job.scan.reset();
@@ -253,7 +253,8 @@ std::vector<Eigen::Vector3f> LoopCloser::submap(std::size_t centre, std::size_t 
   const Eigen::Isometry3d T_centre_odom = keyframes_[centre].T_odom_lidar.inverse();
   for (std::size_t j = first; j <= last; ++j) {
     const Eigen::Isometry3f T = (T_centre_odom * keyframes_[j].T_odom_lidar).cast<float>();
-    for (const auto& p : keyframes_[j].cloud->points) merged.push_back(T * p);
+    const CompactCloud& c = *keyframes_[j].cloud;
+    for (std::size_t i = 0; i < c.size(); ++i) merged.push_back(T * c.point(i));
   }
   return voxel_centroids(merged, config_.registration_leaf_m);
 }

@@ -15,6 +15,7 @@
 
 #include "arbor/backend/pose_graph.hpp"
 #include "arbor/backend/pose_graph_optimizer.hpp"
+#include "arbor/core/compact_cloud.hpp"
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/loop/scan_context.hpp"
 #include "arbor/pipeline/loop_injection.hpp"
@@ -46,9 +47,10 @@ struct Keyframe {
   double stamp_s = 0.0;
   Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
   double path_m = 0.0;  ///< odometry path from the first keyframe
-  /// In its LiDAR frame, voxel-downsampled (keyframe_leaf_m). In Slam::keyframes() null until the
-  /// keyframe's loop outcome is applied (always set after finish()).
-  std::shared_ptr<const PointCloud> cloud;
+  /// In its LiDAR frame, voxel-downsampled (keyframe_leaf_m), stored compact (core/compact_cloud.hpp:
+  /// 8 bytes a point). In Slam::keyframes() null until the keyframe's loop outcome is applied (always
+  /// set after finish()).
+  std::shared_ptr<const CompactCloud> cloud;
 };
 
 /// A new keyframe handed to loop closure.
@@ -60,7 +62,7 @@ struct LoopJob {
   std::shared_ptr<const PointCloud> scan;  ///< as the front end registered it (deskewed when it was)
   std::vector<InjectedLoop> injections;    ///< SlamConfig::inject's candidates for this keyframe
   /// What LoopCloser::prepare makes of the scan (then released): the cloud kept, the descriptor.
-  std::shared_ptr<const PointCloud> cloud;
+  std::shared_ptr<const CompactCloud> cloud;
   std::optional<loop::ScanContext> context;
   double prepare_ms = 0.0;
 };
@@ -69,7 +71,7 @@ struct LoopJob {
 struct LoopOutcome {
   std::size_t keyframe = 0;
   /// The scan's finite points voxel-downsampled (SlamConfig::keyframe_leaf_m), kept for the map.
-  std::shared_ptr<const PointCloud> cloud;
+  std::shared_ptr<const CompactCloud> cloud;
   /// The detector's proposal, when there was one, then the injected candidates (LoopRecord::injected).
   std::vector<LoopRecord> loops;
   /// Every keyframe's pose in the map frame (0 .. keyframe) when the graph was optimised; else empty

@@ -183,10 +183,10 @@ PointCloud Slam::map() const {
   for (std::size_t k = 0; k < poses_.size(); ++k) {
     if (!keyframes_[k].cloud) continue;
     const Eigen::Isometry3f T = poses_[k].cast<float>();
-    const PointCloud& c = *keyframes_[k].cloud;
+    const CompactCloud& c = *keyframes_[k].cloud;
     for (std::size_t i = 0; i < c.size(); ++i) {
-      merged.points.push_back(T * c.points[i]);
-      if (intensity) merged.intensity.push_back(c.intensity[i]);
+      merged.points.push_back(T * c.point(i));
+      if (intensity) merged.intensity.push_back(c.intensity(i));
     }
     // Keep the working set bounded on long runs: downsample whenever it has doubled.
     if (merged.size() > 2 * compacted + 500000) {
