@@ -41,6 +41,9 @@ namespace fs = std::filesystem;
 struct SimulateOptions {
   std::string scene = "vineyard", route = "serpentine", sensor = "os1-64", out, format = "bin";
   std::string bag_layout = "ouster";  ///< PointCloud2 layout of --format bag
+  std::string route_file, route_frame = "auto";
+  double route_rate_hz = 10.0;
+  float road_half_width_m = 2.5f;
   double duration_s = 0.0;
   std::uint64_t seed = 1;
   int threads = 0;
@@ -79,7 +82,10 @@ void write_extras(const SimulateOptions& o, const fs::path& out, const sim::Scen
   sim::Overlay route;
   for (double t = 0.0; t <= path.duration_s(); t += 0.5)
     route.xy.push_back(path.pose(t).translation().head<2>());
-  const sim::RgbImage picture = sim::render_top_view(scene.world, {route}, 0.1f);
+  // 0.1 m a pixel, coarser for a large world (a picture at most 4,000 pixels across).
+  const Eigen::Vector2f extent = scene.layout.plot_with_headland().sizes();
+  const float pixel_m = std::max(0.1f, extent.maxCoeff() / 4000.0f);
+  const sim::RgbImage picture = sim::render_top_view(scene.world, {route}, pixel_m);
   io::write_png_rgb(out / "top_view.png", picture.width, picture.height, picture.rgb);
   if (!o.no_world) {
     sim::WorldSampleConfig sample;
@@ -108,6 +114,48 @@ std::unique_ptr<NoBagWriter> open_bag_writer(const SimulateOptions& o, const fs:
 }
 #endif
 
+// --route-file: the recorded drive, centred in the scene's plot, the plot grown to hold it with a
+// margin, and a road cleared along it (the drive crosses rows wherever the recording turned).
+struct RecordedRoute {
+  std::vector<sim::TimedPlanarPose> drive;
+  std::string description;
+};
+
+RecordedRoute fit_route_file(const SimulateOptions& o, sim::SceneConfig& scene) {
+  const fs::path file = o.route_file;
+  const Trajectory poses = io::detect_trajectory_format(file) == io::TrajectoryFormat::Tum
+                               ? io::read_tum_trajectory(file)
+                               : io::read_kitti_trajectory(file);
+  const sim::PoseFrame frame =
+      o.route_frame == "auto" ? sim::detect_pose_frame(poses) : sim::pose_frame_from_string(o.route_frame);
+  RecordedRoute r;
+  try {
+    r.drive = sim::planar_drive(poses, frame, o.route_rate_hz);
+  } catch (const std::invalid_argument& e) {
+    throw io::FormatError(file, "", e.what());
+  }
+  Eigen::AlignedBox2d box;
+  for (const auto& p : r.drive) box.extend(p.xy);
+  constexpr double kMargin_m = 15.0;  // planted ground beyond the drive's extent on every side
+  float& width =
+      scene.kind == sim::SceneKind::Orchard ? scene.orchard.plot_width_m : scene.vineyard.plot_width_m;
+  float& length =
+      scene.kind == sim::SceneKind::Orchard ? scene.orchard.plot_length_m : scene.vineyard.plot_length_m;
+  const bool grown = box.sizes().x() + 2 * kMargin_m > width || box.sizes().y() + 2 * kMargin_m > length;
+  width = std::max(width, static_cast<float>(box.sizes().x() + 2 * kMargin_m));
+  length = std::max(length, static_cast<float>(box.sizes().y() + 2 * kMargin_m));
+  const Eigen::Vector2d shift = Eigen::Vector2d(0.5 * width, 0.5 * length) - box.center();
+  for (auto& p : r.drive) {
+    p.xy += shift;
+    scene.clear_path.push_back(p.xy.cast<float>());
+  }
+  scene.clear_half_width_m = o.road_half_width_m;
+  r.description = fmt::format("{} ({} poses, {} frame) through a {:.0f} m x {:.0f} m plot{}", file.string(),
+                              poses.poses.size(), sim::to_string(frame), width, length,
+                              grown ? " (grown to hold it)" : "");
+  return r;
+}
+
 int run_simulate(const SimulateOptions& o) {
   const fs::path out = o.out;
   // Every input is checked before anything is written.
@@ -117,13 +165,18 @@ int run_simulate(const SimulateOptions& o) {
   sim::SceneConfig scene_config = io::load_scene(o.scene);
   scene_config.seed = o.seed;
   const sim::LidarModel model = sim::lidar_preset(o.sensor);
+  const RecordedRoute recorded = o.route_file.empty() ? RecordedRoute{} : fit_route_file(o, scene_config);
+  scene_config.validate();
   prepare_output(out, o.force);
+  if (!recorded.description.empty()) std::cout << "route: " << recorded.description << "\n";
   const sim::Scene scene = sim::build_scene(scene_config);
   sim::RouteConfig route_config;
   route_config.kind = sim::route_kind_from_string(o.route);
   route_config.max_duration_s = o.duration_s;
-  const sim::RobotPath path(sim::route_waypoints(route_config.kind, scene.layout), route_config,
-                            scene.world.terrain(), o.seed);
+  const sim::RobotPath path =
+      recorded.drive.empty() ? sim::RobotPath(sim::route_waypoints(route_config.kind, scene.layout),
+                                              route_config, scene.world.terrain(), o.seed)
+                             : sim::RobotPath(recorded.drive, route_config, scene.world.terrain(), o.seed);
   const sim::ScanSimulator simulator(scene.world, model, sim::ScanSimConfig{o.seed, o.threads});
 
   const double period = model.scan_period_s();
@@ -162,7 +215,7 @@ int run_simulate(const SimulateOptions& o) {
   const double rate = static_cast<double>(scans) / sim_s;
   write_json_file(out / "simulation.json",
                   {{"scene", scene_config.name},
-                   {"route", o.route},
+                   {"route", o.route_file.empty() ? o.route : o.route_file},
                    {"sensor", model.name},
                    {"seed", o.seed},
                    {"scans", scans},
@@ -196,6 +249,23 @@ Runner register_simulate(CLI::App& app) {
          "serpentine (the rows in turn, back to the start, ~1.7 km), perimeter, or short (60-120 s with "
          "revisits, for tests and the demo)")
       ->check(CLI::IsMember({"serpentine", "perimeter", "short"}))
+      ->capture_default_str();
+  sub->add_option(
+         "--route-file", o->route_file,
+         "Drive a recorded trajectory instead (KITTI or TUM poses): centred in the plot, which grows "
+         "to hold it, with a road cleared along it; its own speed and timing")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--route-frame", o->route_frame,
+                  "Frame of --route-file: z-up, camera (KITTI's: x right, y down, z forward) or auto (the "
+                  "axis that moves least is vertical)")
+      ->check(CLI::IsMember({"auto", "z-up", "camera"}))
+      ->capture_default_str();
+  sub->add_option("--route-rate", o->route_rate_hz, "Pose rate of a --route-file without times (KITTI), Hz")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option("--road-half-width", o->road_half_width_m,
+                  "Half width of the road cleared along a --route-file, m")
+      ->check(CLI::Range(0.0, 50.0))
       ->capture_default_str();
   sub->add_option("--sensor", o->sensor, "LiDAR preset: os1-64, os1-64-2048, hdl-64e, vlp-16")
       ->capture_default_str();

@@ -2,6 +2,8 @@
 // overwrite, bad scene files, and the GNSS ground truth through `arbor eval`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
@@ -138,5 +140,48 @@ TEST(CliSimulate, EveryKeepsEveryNthSweepWithItsTrueTimeAndPose) {
   EXPECT_EQ(bytes_of(some / "velodyne" / "000001.bin"), bytes_of(all / "velodyne" / "000005.bin"));
   EXPECT_NE(test::run_command(simulate(some, "2", "--every 0 --force")).exit_code, 0);
 }
+// --route-file: 4 s of a real drive (KITTI 00's ground truth, in its camera frame) through the
+// orchard, at the recording's own 10 Hz and speed. The simulated poses repeat the drive's planar
+// steps and turns (the drive is shifted into the plot; height and tilt follow the terrain).
+TEST(CliSimulate, RouteFileDrivesARecordedTrajectory) {
+  const auto dir = test::scratch_dir("cli_sim_route_file");
+  const Trajectory kitti = io::read_kitti_trajectory(test::data_dir() / "kitti/poses/00_full.txt");
+  Trajectory clip;
+  for (std::size_t i = 300; i < 341; ++i) clip.poses.push_back(kitti.poses[i]);
+  io::write_kitti_trajectory(dir / "drive.txt", clip);
+  const auto r =
+      test::run_command(test::arbor_binary() + " simulate --scene orchard --no-world --sensor vlp-16 " +
+                        "--route-file " + (dir / "drive.txt").string() + " --out " + (dir / "seq").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("camera frame"), std::string::npos) << r.out;
+  const Trajectory gt = io::read_kitti_trajectory(dir / "seq" / "poses.txt", dir / "seq" / "times.txt");
+  ASSERT_EQ(gt.size(), 40u);  // 4 s at 10 Hz
+  for (std::size_t i = 1; i < gt.size(); ++i) {
+    // KITTI's camera: forward z, left -x.
+    const Eigen::Vector3d a = clip.poses[i - 1].translation(), b = clip.poses[i].translation();
+    const double step = std::hypot(b.x() - a.x(), b.z() - a.z());
+    const Eigen::Vector3d d = gt.poses[i].translation() - gt.poses[i - 1].translation();
+    EXPECT_NEAR(d.head<2>().norm(), step, 1e-3) << i;
+    const Eigen::Vector3d fa = clip.poses[i - 1].linear().col(2), fb = clip.poses[i].linear().col(2);
+    const double turn = std::remainder(std::atan2(-fb.x(), fb.z()) - std::atan2(-fa.x(), fa.z()), 2 * M_PI);
+    const Eigen::Vector3d ga = gt.poses[i - 1].linear().col(0), gb = gt.poses[i].linear().col(0);
+    const double sim_turn = std::remainder(std::atan2(gb.y(), gb.x()) - std::atan2(ga.y(), ga.x()), 2 * M_PI);
+    EXPECT_NEAR(sim_turn, turn, 0.01) << i;  // roll and pitch from the terrain tilt the x axis a little
+  }
+  EXPECT_GT(gt.length_m(), 20.0);  // a car's speed, not the robot's 0.5-1 m/s
+
+  // A file that is not a trajectory: one line naming it, exit 2, nothing written.
+  {
+    std::ofstream bad(dir / "bad.txt");
+    bad << "1 2 3 4 5\n";
+  }
+  const auto b = test::run_command(test::arbor_binary() + " simulate --scene orchard --route-file " +
+                                   (dir / "bad.txt").string() + " --out " + (dir / "bad_seq").string());
+  EXPECT_EQ(b.exit_code, 2);
+  EXPECT_NE(b.err.find("bad.txt"), std::string::npos) << b.err;
+  EXPECT_EQ(test::count_lines(b.err), 1u) << b.err;
+  EXPECT_FALSE(fs::exists(dir / "bad_seq"));
+}
+
 }  // namespace
 }  // namespace arbor

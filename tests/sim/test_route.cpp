@@ -327,5 +327,114 @@ TEST(SerpentineRoute, StrideOneDrivesEveryAlley) {
   EXPECT_NEAR(path.length_m(), passes * (144.0 + 8.0), 0.08 * passes * 152.0);
 }
 
+// A recorded drive: 10 Hz samples of a 40 m straight east at 4 m/s, a quarter turn left, then
+// north. Poses at the sample times are the samples; in between they move at constant velocity.
+std::vector<TimedPlanarPose> recorded_l_drive() {
+  std::vector<TimedPlanarPose> drive;
+  for (int i = 0; i <= 100; ++i) drive.push_back({0.1 * i, Eigen::Vector2d(0.4 * i, 0.0), 0.0});
+  for (int i = 1; i <= 10; ++i)  // the turn, in place
+    drive.push_back({10.0 + 0.1 * i, Eigen::Vector2d(40.0, 0.0), 0.5 * kPi * i / 10.0});
+  for (int i = 1; i <= 50; ++i) drive.push_back({11.0 + 0.1 * i, Eigen::Vector2d(40.0, 0.2 * i), 0.5 * kPi});
+  return drive;
+}
+
+TEST(RobotPath, DrivesARecordedDriveAtItsOwnTiming) {
+  const Terrain terrain =
+      make_terrain(0.5f, Eigen::AlignedBox2f(Eigen::Vector2f(-20, -20), Eigen::Vector2f(80, 80)));
+  RouteConfig config;
+  config.vibration_deg = 0.0f;
+  config.vibration_z_m = 0.0f;
+  const auto drive = recorded_l_drive();
+  const RobotPath path(drive, config, terrain, 3);
+  EXPECT_NEAR(path.duration_s(), 16.0, 1e-9);
+  EXPECT_NEAR(path.length_m(), 50.0, 1e-9);
+  for (const TimedPlanarPose& p : drive) {
+    const Eigen::Isometry3d T = path.pose(p.t_s);
+    EXPECT_NEAR((T.translation().head<2>() - p.xy).norm(), 0.0, 1e-9) << p.t_s;
+    EXPECT_LT(angle_between(heading_of(T), p.yaw_rad), 1e-6) << p.t_s;
+    const auto ground =
+        static_cast<double>(terrain.height(static_cast<float>(p.xy.x()), static_cast<float>(p.xy.y())));
+    EXPECT_NEAR(T.translation().z() - ground, 1.0, 0.02) << p.t_s;
+  }
+  // Halfway between samples: halfway between their positions and headings.
+  EXPECT_NEAR((path.pose(5.05).translation().head<2>() - Eigen::Vector2d(20.2, 0.0)).norm(), 0.0, 1e-9);
+  EXPECT_LT(angle_between(heading_of(path.pose(10.05)), 0.5 * kPi * 0.05), 1e-6);
+  EXPECT_NEAR(path.speed(3.0), 4.0, 1e-9);
+  EXPECT_NEAR(path.speed(10.5), 0.0, 1e-9);
+  EXPECT_NEAR(path.speed(13.0), 2.0, 1e-9);
+  // --duration stops the drive early.
+  RouteConfig shorter = config;
+  shorter.max_duration_s = 5.0;
+  const RobotPath clipped(drive, shorter, terrain, 3);
+  EXPECT_NEAR(clipped.duration_s(), 5.0, 1e-12);
+  EXPECT_NEAR(clipped.length_m(), 20.0, 1e-9);
+}
+
+TEST(RobotPath, RejectsABadRecordedDrive) {
+  const Terrain terrain =
+      make_terrain(0.0f, Eigen::AlignedBox2f(Eigen::Vector2f(-5, -5), Eigen::Vector2f(50, 50)));
+  auto drive = recorded_l_drive();
+  EXPECT_THROW(RobotPath({drive.front()}, RouteConfig{}, terrain, 1), std::invalid_argument);
+  auto stalled = drive;
+  stalled[5].t_s = stalled[4].t_s;
+  EXPECT_EQ(invalid_argument_of([&] { RobotPath(stalled, RouteConfig{}, terrain, 1); }),
+            "recorded drive: pose 5's time does not increase");
+  auto nan = drive;
+  nan[7].xy.x() = std::nan("");
+  EXPECT_EQ(invalid_argument_of([&] { RobotPath(nan, RouteConfig{}, terrain, 1); }),
+            "recorded drive: pose 7 is not finite");
+}
+
+// KITTI's poses are the left camera's (x right, y down, z forward). A car driving forward and
+// turning left drives +x and turns counter-clockwise in the z-up frame.
+Trajectory kitti_camera_drive() {
+  Trajectory t;
+  for (int i = 0; i < 50; ++i) {
+    const double yaw = 0.01 * i;  // left turn: about the camera's -y axis (y points down)
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw, -Eigen::Vector3d::UnitY()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(-std::sin(yaw) * i * 0.5, 0.01 * i, std::cos(yaw) * i * 0.5);
+    t.poses.push_back(T);
+  }
+  return t;
+}
+
+TEST(PlanarDrive, ReadsKittisCameraFrameAsZUp) {
+  const Trajectory cam = kitti_camera_drive();
+  EXPECT_EQ(detect_pose_frame(cam), PoseFrame::Camera);
+  const auto drive = planar_drive(cam, PoseFrame::Camera, 10.0);
+  ASSERT_EQ(drive.size(), 50u);
+  for (std::size_t i = 0; i < drive.size(); ++i) {
+    const double yaw = 0.01 * static_cast<double>(i);
+    const double r = 0.5 * static_cast<double>(i);
+    EXPECT_NEAR(drive[i].t_s, 0.1 * static_cast<double>(i), 1e-12);
+    EXPECT_NEAR(drive[i].xy.x(), std::cos(yaw) * r, 1e-9);
+    EXPECT_NEAR(drive[i].xy.y(), std::sin(yaw) * r, 1e-9);  // left of forward is +y
+    EXPECT_NEAR(drive[i].yaw_rad, yaw, 1e-9);
+  }
+}
+
+TEST(PlanarDrive, ReadsAZUpTrajectoryWithItsStamps) {
+  Trajectory t;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(2.0 * i, 1.0 * i, 0.05 * (i % 2));
+    t.poses.push_back(T);
+    t.stamps_s.push_back(1000.0 + 0.2 * i);
+  }
+  EXPECT_EQ(detect_pose_frame(t), PoseFrame::ZUp);
+  const auto drive = planar_drive(t, PoseFrame::ZUp, 0.0);  // stamped: no rate needed
+  EXPECT_NEAR(drive.front().t_s, 0.0, 1e-12);
+  EXPECT_NEAR(drive.back().t_s, 3.8, 1e-9);
+  EXPECT_NEAR(drive[3].xy.x(), 6.0, 1e-12);
+  EXPECT_NEAR(drive[3].yaw_rad, 0.3, 1e-12);
+  t.stamps_s.clear();
+  EXPECT_EQ(invalid_argument_of([&] { planar_drive(t, PoseFrame::ZUp, 0.0); }),
+            "the route file has no times: a rate > 0 is needed");
+  EXPECT_EQ(pose_frame_from_string(to_string(PoseFrame::Camera)), PoseFrame::Camera);
+  EXPECT_THROW(pose_frame_from_string("ned"), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace arbor::sim

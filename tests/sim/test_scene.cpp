@@ -1,6 +1,8 @@
 // Procedural scenes: layout, trellis, canopy, ground cover, border objects, determinism.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -404,6 +406,44 @@ TEST(Scene, BuildSceneWrapsTheGeneratedParts) {
   EXPECT_EQ(scene.world.solids().size(), parts.solids.size());
   EXPECT_EQ(scene.layout.row_x_m, parts.layout.row_x_m);
   EXPECT_FLOAT_EQ(scene.world.terrain().height(3.0f, 7.0f), parts.terrain.height(3.0f, 7.0f));
+}
+
+// A road cleared across the rows of an orchard: nothing reaches within its half width (a solid's
+// footprint: trunk or leaf disc, a capsule anywhere along it); what stood beyond stays, unchanged.
+TEST(Scene, ClearAlongLeavesARoadAndKeepsTheRest) {
+  const SceneConfig config = small_orchard(4);
+  const SceneParts parts = generate_scene_parts(config);
+  const std::vector<Eigen::Vector2f> road{{-5.0f, 12.0f}, {25.0f, 12.0f}, {25.0f, 30.0f}};
+  const float half = 2.0f;
+  Solids cleared = parts.solids;
+  clear_along(cleared, road, half);
+  const auto distance = [&](const Eigen::Vector2f& p) {
+    float d = std::numeric_limits<float>::max();
+    for (std::size_t i = 0; i + 1 < road.size(); ++i) {
+      const Eigen::Vector2f ab = road[i + 1] - road[i];
+      const float u = std::clamp((p - road[i]).dot(ab) / ab.squaredNorm(), 0.0f, 1.0f);
+      d = std::min(d, (road[i] + u * ab - p).norm());
+    }
+    return d;
+  };
+  std::size_t kept = 0, far_before = 0;
+  for (const Sphere& s : cleared.spheres) EXPECT_GT(distance(s.centre.head<2>()) + 1e-4f, half + s.radius_m);
+  for (const VerticalCylinder& c : cleared.cylinders)
+    EXPECT_GT(distance(c.base.head<2>()), half + c.radius_m);
+  for (const Capsule& c : cleared.capsules)
+    for (float u = 0.0f; u <= 1.0f; u += 0.05f) EXPECT_GT(distance((c.a + u * (c.b - c.a)).head<2>()), half);
+  // Solids more than a metre beyond the road (and its 0.5 m cells) are all still there.
+  for (const Sphere& s : parts.solids.spheres)
+    far_before += distance(s.centre.head<2>()) > half + s.radius_m + 1.0f;
+  for (const Sphere& s : cleared.spheres) kept += distance(s.centre.head<2>()) > half + s.radius_m + 1.0f;
+  EXPECT_EQ(kept, far_before);
+  EXPECT_LT(cleared.spheres.size(), parts.solids.spheres.size());
+  EXPECT_LT(cleared.cylinders.size(), parts.solids.cylinders.size());
+  // build_scene clears the config's path.
+  SceneConfig with_road = config;
+  with_road.clear_path = road;
+  with_road.clear_half_width_m = half;
+  EXPECT_EQ(build_scene(with_road).world.solids().size(), cleared.size());
 }
 
 }  // namespace

@@ -106,12 +106,37 @@ RobotPath::RobotPath(std::vector<Eigen::Vector2d> waypoints, const RouteConfig& 
     }
   }
   build_pieces();
+  init_waves();
+  build_time_table();
+}
+
+RobotPath::RobotPath(std::vector<TimedPlanarPose> drive, const RouteConfig& config, const Terrain& terrain,
+                     std::uint64_t seed)
+    : config_(config), terrain_(&terrain), seed_(seed), drive_(std::move(drive)) {
+  config_.validate();
+  if (drive_.size() < 2) throw std::invalid_argument("recorded drive: at least two poses expected");
+  drive_s_.assign(drive_.size(), 0.0);
+  for (std::size_t i = 0; i < drive_.size(); ++i) {
+    const TimedPlanarPose& p = drive_[i];
+    if (!std::isfinite(p.t_s) || !p.xy.allFinite() || !std::isfinite(p.yaw_rad))
+      throw std::invalid_argument("recorded drive: pose " + std::to_string(i) + " is not finite");
+    if (i > 0 && !(p.t_s > drive_[i - 1].t_s))
+      throw std::invalid_argument("recorded drive: pose " + std::to_string(i) + "'s time does not increase");
+    if (i > 0) drive_s_[i] = drive_s_[i - 1] + (p.xy - drive_[i - 1].xy).norm();
+    waypoints_.push_back(p.xy);
+  }
+  init_waves();
+  length_total_m_ = drive_s_.back();
+  duration_s_ = drive_.back().t_s - drive_.front().t_s;
+  if (config_.max_duration_s > 0.0) duration_s_ = std::min(duration_s_, config_.max_duration_s);
+}
+
+void RobotPath::init_waves() {
   const double deg = kPi / 180.0;
   speed_waves_ = random_waves(hash_key(seed_, kSpeedStream), 3, 1.0 / 60.0, 1.0 / 15.0, 1.0);
   roll_waves_ = random_waves(hash_key(seed_, kRollStream), 4, 1.5, 6.0, config_.vibration_deg * deg);
   pitch_waves_ = random_waves(hash_key(seed_, kPitchStream), 4, 1.5, 6.0, config_.vibration_deg * deg);
   z_waves_ = random_waves(hash_key(seed_, kZStream), 4, 1.5, 6.0, config_.vibration_z_m);
-  build_time_table();
 }
 
 // Rounds every corner with a tangent arc. The tangent length r tan(|turn| / 2) is limited to half
@@ -253,9 +278,34 @@ Eigen::Vector3d RobotPath::attitude(const Planar& p) const {
   return {0.25 * (front + back + lside + rside), roll, pitch};
 }
 
+namespace {
+
+// The recorded samples around time t: index i with t in [t_i, t_i+1], and the share f of the way.
+std::pair<std::size_t, double> drive_segment(const std::vector<TimedPlanarPose>& drive, double t) {
+  const double t0 = drive.front().t_s;
+  auto it = std::upper_bound(drive.begin(), drive.end(), t0 + t,
+                             [](double value, const TimedPlanarPose& p) { return value < p.t_s; });
+  std::size_t i = it == drive.begin() ? 0 : static_cast<std::size_t>(std::distance(drive.begin(), it)) - 1;
+  i = std::min(i, drive.size() - 2);
+  const double f = (t0 + t - drive[i].t_s) / (drive[i + 1].t_s - drive[i].t_s);
+  return {i, std::clamp(f, 0.0, 1.0)};
+}
+
+}  // namespace
+
+RobotPath::Planar RobotPath::planar_at(double t_s) const {
+  const double t = std::clamp(t_s, 0.0, duration_s_);
+  if (drive_.empty()) return planar(s_at(t));
+  const auto [i, f] = drive_segment(drive_, t);
+  const TimedPlanarPose& a = drive_[i];
+  const TimedPlanarPose& b = drive_[i + 1];
+  const double turn = std::remainder(b.yaw_rad - a.yaw_rad, 2.0 * kPi);
+  return {a.xy + f * (b.xy - a.xy), a.yaw_rad + f * turn};
+}
+
 Eigen::Isometry3d RobotPath::pose(double t_s) const {
   const double t = std::clamp(t_s, 0.0, duration_s_);
-  const Planar p = planar(s_at(t));
+  const Planar p = planar_at(t);
   const Eigen::Vector3d a = attitude(p);
   const double roll = a.y() + wave_sum(roll_waves_, t);
   const double pitch = a.z() + wave_sum(pitch_waves_, t);
@@ -269,16 +319,71 @@ Eigen::Isometry3d RobotPath::pose(double t_s) const {
 }
 
 Eigen::Vector3d RobotPath::ground_point(double t_s) const {
-  const Planar p = planar(s_at(t_s));
+  const Planar p = planar_at(t_s);
   return {p.xy.x(), p.xy.y(), attitude(p).x()};
 }
 
-double RobotPath::speed(double t_s) const { return speed_at(s_at(t_s)); }
+double RobotPath::speed(double t_s) const {
+  if (drive_.empty()) return speed_at(s_at(t_s));
+  const auto [i, f] = drive_segment(drive_, std::clamp(t_s, 0.0, duration_s_));
+  (void)f;
+  return (drive_s_[i + 1] - drive_s_[i]) / (drive_[i + 1].t_s - drive_[i].t_s);
+}
 
 double RobotPath::duration_s() const { return duration_s_; }
 
-double RobotPath::length_m() const { return s_at(duration_s_); }
+double RobotPath::length_m() const {
+  if (drive_.empty()) return s_at(duration_s_);
+  const auto [i, f] = drive_segment(drive_, duration_s_);
+  return drive_s_[i] + f * (drive_s_[i + 1] - drive_s_[i]);
+}
 
 const std::vector<Eigen::Vector2d>& RobotPath::waypoints() const { return waypoints_; }
+
+PoseFrame detect_pose_frame(const Trajectory& poses) {
+  double y_lo = 0.0, y_hi = 0.0, z_lo = 0.0, z_hi = 0.0;
+  for (std::size_t i = 0; i < poses.poses.size(); ++i) {
+    const Eigen::Vector3d t = poses.poses[i].translation();
+    y_lo = i == 0 ? t.y() : std::min(y_lo, t.y());
+    y_hi = i == 0 ? t.y() : std::max(y_hi, t.y());
+    z_lo = i == 0 ? t.z() : std::min(z_lo, t.z());
+    z_hi = i == 0 ? t.z() : std::max(z_hi, t.z());
+  }
+  return y_hi - y_lo < z_hi - z_lo ? PoseFrame::Camera : PoseFrame::ZUp;
+}
+
+PoseFrame pose_frame_from_string(const std::string& name) {
+  if (name == "z-up") return PoseFrame::ZUp;
+  if (name == "camera") return PoseFrame::Camera;
+  throw std::invalid_argument("unknown pose frame '" + name + "' (frames: z-up, camera)");
+}
+
+std::string to_string(PoseFrame frame) { return frame == PoseFrame::Camera ? "camera" : "z-up"; }
+
+std::vector<TimedPlanarPose> planar_drive(const Trajectory& poses, PoseFrame frame, double rate_hz) {
+  const std::size_t n = poses.poses.size();
+  if (n < 2) throw std::invalid_argument("a route file needs at least two poses");
+  const bool stamped = poses.stamps_s.size() == n;
+  if (!stamped && !(rate_hz > 0.0 && std::isfinite(rate_hz)))
+    throw std::invalid_argument("the route file has no times: a rate > 0 is needed");
+  std::vector<TimedPlanarPose> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Isometry3d& T = poses.poses[i];
+    if (!T.matrix().allFinite())
+      throw std::invalid_argument("route pose " + std::to_string(i) + " is not finite");
+    // Camera frame (x right, y down, z forward) to z up: x = z_cam, y = -x_cam, z = -y_cam.
+    const Eigen::Vector3d p = T.translation();
+    const Eigen::Vector3d fwd = frame == PoseFrame::Camera ? T.linear().col(2) : T.linear().col(0);
+    out[i].xy = frame == PoseFrame::Camera ? Eigen::Vector2d(p.z(), -p.x()) : p.head<2>();
+    out[i].yaw_rad =
+        frame == PoseFrame::Camera ? std::atan2(-fwd.x(), fwd.z()) : std::atan2(fwd.y(), fwd.x());
+    out[i].t_s = stamped ? poses.stamps_s[i] - poses.stamps_s[0] : static_cast<double>(i) / rate_hz;
+    if (!std::isfinite(out[i].t_s))
+      throw std::invalid_argument("route pose " + std::to_string(i) + "'s time is not finite");
+    if (i > 0 && !(out[i].t_s > out[i - 1].t_s))
+      throw std::invalid_argument("route pose " + std::to_string(i) + "'s time does not increase");
+  }
+  return out;
+}
 
 }  // namespace arbor::sim

@@ -6,9 +6,35 @@
 #include <string>
 #include <vector>
 
+#include "arbor/core/trajectory.hpp"
 #include "arbor/sim/scene.hpp"
 
 namespace arbor::sim {
+
+/// A recorded drive (`arbor simulate --route-file`): the planar position and heading at increasing
+/// times, the first at t = 0.
+struct TimedPlanarPose {
+  double t_s = 0.0;
+  Eigen::Vector2d xy{0.0, 0.0};  ///< m
+  double yaw_rad = 0.0;          ///< heading of the vehicle's forward axis from +x, counter-clockwise
+};
+
+/// The frame a recorded trajectory is written in: z up with x forward (ArborSLAM's, TUM files from
+/// most robots), or KITTI's left camera (x right, y down, z forward: the ground is the x-z plane).
+enum class PoseFrame { ZUp, Camera };
+
+/// The frame whose vertical axis moves least along the trajectory: KITTI's camera frame when the y
+/// coordinate varies less than z, z up otherwise.
+PoseFrame detect_pose_frame(const Trajectory& poses);
+PoseFrame pose_frame_from_string(const std::string& name);  ///< "z-up" | "camera", else throws
+std::string to_string(PoseFrame frame);
+
+/// The planar drive of a recorded trajectory in a z-up frame: positions projected on the ground
+/// plane, the heading of the forward axis (x in a z-up frame, z in the camera frame), times from the
+/// trajectory's stamps (shifted to start at 0) or, without stamps, at `rate_hz`. Throws
+/// std::invalid_argument for fewer than two poses, a non-finite pose or time, times that do not
+/// increase, or a rate <= 0 when one is needed.
+std::vector<TimedPlanarPose> planar_drive(const Trajectory& poses, PoseFrame frame, double rate_hz);
 
 enum class RouteKind {
   Serpentine,  ///< every alley_stride-th alley in turn, turning at the headlands, back to the start
@@ -50,6 +76,13 @@ class RobotPath {
   /// than two distinct or non-finite waypoints, or a waypoint where the route reverses on itself.
   RobotPath(std::vector<Eigen::Vector2d> waypoints, const RouteConfig& config, const Terrain& terrain,
             std::uint64_t seed);
+  /// A recorded drive instead of waypoints: position and heading interpolated linearly in time
+  /// between the samples (constant velocity within each), at the drive's own speed (the config's
+  /// speeds and turn radius are not used); height, roll, pitch and vibration as above. The waypoints
+  /// are the samples' positions. Throws std::invalid_argument for fewer than two samples, non-finite
+  /// values or times that do not increase.
+  RobotPath(std::vector<TimedPlanarPose> drive, const RouteConfig& config, const Terrain& terrain,
+            std::uint64_t seed);
 
   /// T_world_lidar at time t (clamped to [0, duration]).
   Eigen::Isometry3d pose(double t_s) const;
@@ -85,6 +118,9 @@ class RobotPath {
   void build_pieces();
   void build_time_table();
   Planar planar(double s) const;
+  /// The planar state at time t: on the rounded polyline, or interpolated in the recorded drive.
+  Planar planar_at(double t_s) const;
+  void init_waves();
   double speed_at(double s) const;
   double s_at(double t_s) const;
   /// Footprint mean ground height, roll and pitch at a planar state.
@@ -98,6 +134,8 @@ class RobotPath {
   std::vector<Eigen::Vector2d> arcs_;  ///< [s0, s1] of every arc, increasing
   Waves speed_waves_, roll_waves_, pitch_waves_, z_waves_;
   std::vector<double> table_s_, table_t_;  ///< dense arc-length / time table
+  std::vector<TimedPlanarPose> drive_;     ///< a recorded drive (empty for a waypoint route)
+  std::vector<double> drive_s_;            ///< its planar path length at every sample, m
   double length_total_m_ = 0.0;
   double duration_s_ = 0.0;
 };

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <stdexcept>
 #include <utility>
@@ -25,8 +26,90 @@ SceneParts generate_scene_parts(const SceneConfig& config) {
   return config.kind == SceneKind::Orchard ? generate_orchard(config) : generate_vineyard(config);
 }
 
+namespace {
+
+// Cells of a planar grid within a distance of a polyline, for quick "is this near the road" tests.
+class RoadMask {
+ public:
+  RoadMask(const std::vector<Eigen::Vector2f>& path, float half_width_m) : half_(half_width_m) {
+    for (const auto& p : path) box_.extend(p);
+    box_.min().array() -= half_ + kCell;
+    box_.max().array() += half_ + kCell;
+    nx_ = static_cast<int>(std::ceil(box_.sizes().x() / kCell)) + 1;
+    ny_ = static_cast<int>(std::ceil(box_.sizes().y() / kCell)) + 1;
+    near_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), 0);
+    const float reach = half_ + kCell * 0.71f;  // a cell counts when any of it is within half_
+    for (std::size_t i = 0; i + 1 < std::max<std::size_t>(path.size(), 2); ++i) {
+      const Eigen::Vector2f a = path[i];
+      const Eigen::Vector2f b = path.size() > 1 ? path[i + 1] : path[i];
+      const Eigen::Vector2f lo = a.cwiseMin(b).array() - reach;
+      const Eigen::Vector2f hi = a.cwiseMax(b).array() + reach;
+      for (int cy = cell_y(lo.y()); cy <= cell_y(hi.y()); ++cy)
+        for (int cx = cell_x(lo.x()); cx <= cell_x(hi.x()); ++cx) {
+          const Eigen::Vector2f c = box_.min() + Eigen::Vector2f((cx + 0.5f) * kCell, (cy + 0.5f) * kCell);
+          if (segment_distance(c, a, b) <= reach) near_[index(cx, cy)] = 1;
+        }
+    }
+  }
+  /// True when a disc of `radius` at `xy` may reach the road (cell-accurate, never misses).
+  bool touches(const Eigen::Vector2f& xy, float radius) const {
+    const int steps = static_cast<int>(std::ceil(radius / kCell));
+    for (int dy = -steps; dy <= steps; ++dy)
+      for (int dx = -steps; dx <= steps; ++dx) {
+        const int cx = cell_x(xy.x()) + dx, cy = cell_y(xy.y()) + dy;
+        if (cx >= 0 && cy >= 0 && cx < nx_ && cy < ny_ && near_[index(cx, cy)]) return true;
+      }
+    return false;
+  }
+
+ private:
+  static constexpr float kCell = 0.5f;
+  static float segment_distance(const Eigen::Vector2f& c, const Eigen::Vector2f& a,
+                                const Eigen::Vector2f& b) {
+    const Eigen::Vector2f ab = b - a;
+    const float len2 = ab.squaredNorm();
+    const float u = len2 > 0.0f ? std::clamp((c - a).dot(ab) / len2, 0.0f, 1.0f) : 0.0f;
+    return (a + u * ab - c).norm();
+  }
+  int cell_x(float x) const { return static_cast<int>(std::floor((x - box_.min().x()) / kCell)); }
+  int cell_y(float y) const { return static_cast<int>(std::floor((y - box_.min().y()) / kCell)); }
+  std::size_t index(int cx, int cy) const {
+    return static_cast<std::size_t>(cy) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(cx);
+  }
+  float half_;
+  Eigen::AlignedBox2f box_;
+  int nx_ = 0, ny_ = 0;
+  std::vector<std::uint8_t> near_;
+};
+
+template <class T, class Touches>
+void drop_if(std::vector<T>& v, const Touches& touches) {
+  v.erase(std::remove_if(v.begin(), v.end(), touches), v.end());
+}
+
+}  // namespace
+
+void clear_along(Solids& solids, const std::vector<Eigen::Vector2f>& path, float half_width_m) {
+  if (path.empty()) return;
+  const RoadMask road(path, half_width_m);
+  drop_if(solids.cylinders,
+          [&](const VerticalCylinder& c) { return road.touches(c.base.head<2>(), c.radius_m); });
+  drop_if(solids.spheres, [&](const Sphere& s) { return road.touches(s.centre.head<2>(), s.radius_m); });
+  drop_if(solids.boxes,
+          [&](const Box& b) { return road.touches(b.centre.head<2>(), b.half_extent_m.head<2>().norm()); });
+  drop_if(solids.capsules, [&](const Capsule& c) {
+    const Eigen::Vector2f a = c.a.head<2>(), b = c.b.head<2>();
+    const int steps = 1 + static_cast<int>((b - a).norm() / 0.25f);
+    for (int i = 0; i <= steps; ++i)
+      if (road.touches(a + (b - a) * (static_cast<float>(i) / static_cast<float>(steps)), c.radius_m))
+        return true;
+    return false;
+  });
+}
+
 Scene build_scene(const SceneConfig& config) {
   SceneParts parts = generate_scene_parts(config);
+  clear_along(parts.solids, config.clear_path, config.clear_half_width_m);
   return Scene{World(std::move(parts.terrain), std::move(parts.solids), config.grid_cell_m),
                std::move(parts.layout)};
 }

@@ -103,6 +103,11 @@ struct SceneConfig {
   BorderConfig border;
   TerrainConfig terrain;
   float grid_cell_m = 0.5f;  ///< ray-casting grid cell size, m
+  /// Ground kept free, a road for a recorded drive (`arbor simulate --route-file`): every solid
+  /// (tree, vine, leaf, post, wire, border object) reaching within clear_half_width_m of this
+  /// polyline is left out of the world. Empty: nothing is cleared. Not read from YAML.
+  std::vector<Eigen::Vector2f> clear_path;
+  float clear_half_width_m = 2.5f;  ///< m
   /// Throws std::invalid_argument("<section>.<field>: <why>") for an out-of-range value; top-level
   /// fields have no section ("grid_cell_m: ..."), terrain fields are reported as "terrain.<field>".
   void validate() const;
@@ -127,6 +132,9 @@ SceneParts generate_vineyard(const SceneConfig& config);
 SceneParts generate_orchard(const SceneConfig& config);
 /// Dispatches on config.kind.
 SceneParts generate_scene_parts(const SceneConfig& config);
+
+/// Removes every solid reaching within half_width_m of the polyline `path` (see SceneConfig).
+void clear_along(Solids& solids, const std::vector<Eigen::Vector2f>& path, float half_width_m);
 
 /// Builds the world of `config` (validated first). Same config and seed give the same world.
 Scene build_scene(const SceneConfig& config);

@@ -159,6 +159,9 @@ void SceneConfig::validate() const {
   if (kind != SceneKind::Vineyard && kind != SceneKind::Orchard)
     top.fail("kind", "must be vineyard or orchard");
   top.range("grid_cell_m", grid_cell_m, 0.05f, 10.0f);
+  top.range("clear_half_width_m", clear_half_width_m, 0.0f, 50.0f);
+  for (const Eigen::Vector2f& p : clear_path)
+    if (!p.allFinite()) top.fail("clear_path", "must be finite");
   const Check vineyard_check("vineyard");
   validate_vineyard_trellis(vineyard, vineyard_check);
   validate_vineyard_cover(vineyard, vineyard_check);
