@@ -45,6 +45,7 @@ constexpr std::size_t kLegoHistoryKeyframes = 25;
 struct LoopsOptions {
   std::string gt, scans, detector = "sc", est, out, radius = "3,5";
   std::string verifier;  ///< "ndt-icp" or "icp"; empty: the detector's own (sc: ndt-icp, euclidean: icp)
+  std::string starts = "correlative";  ///< NDT-ICP's start search: correlative or every
   double keyframe_m = 1.0, threshold = 0.0, max_range_m = 80.0, sensor_height_m = 1.0, min_age_s = 30.0;
   double uniqueness_ratio = loop::ScanContextSearchConfig{}.uniqueness_ratio;
   int candidates = loop::ScanContextSearchConfig{}.tree_candidates;
@@ -364,10 +365,20 @@ void add_timings(const Detection& d, std::size_t keyframes, LoopsReport& r) {
   r.descriptor_ms_per_keyframe = d.descriptor_ms / static_cast<double>(keyframes);
   r.query_ms_per_keyframe = d.query_ms / static_cast<double>(keyframes);
   double verification_ms = 0.0;
+  std::vector<double> calls_ms;
   for (const LoopRow& row : r.rows)
-    if (row.verification) verification_ms += row.verification->ms;
-  if (r.registration_calls() > 0 && r.verify)
+    if (row.verification) {
+      verification_ms += row.verification->ms;
+      if (!row.verification->implausible) calls_ms.push_back(row.verification->ms);  // registered
+    }
+  if (r.registration_calls() > 0 && r.verify) {
     r.verification_ms_per_call = verification_ms / static_cast<double>(r.registration_calls());
+    std::sort(calls_ms.begin(), calls_ms.end());
+    if (!calls_ms.empty()) {
+      r.verification_ms_median = calls_ms[calls_ms.size() / 2];
+      r.verification_ms_max = calls_ms.back();
+    }
+  }
 }
 
 int run_loops(const LoopsOptions& o) {
@@ -385,6 +396,9 @@ int run_loops(const LoopsOptions& o) {
   Verifier verifier;
   verifier.ndt_icp = o.verifier.empty() ? o.detector == "sc" : o.verifier == "ndt-icp";
   r.verifier = verifier.ndt_icp ? "ndt-icp" : "icp";
+  verifier.ndt_icp_config.search =
+      o.starts == "every" ? registration::StartSearch::Every : registration::StartSearch::Correlative;
+  if (o.starts == "every") verifier.ndt_icp_config.max_alternative_ratio = 0.9;  // as measured with it
   // The drift gate needs the odometry; the Euclidean search is a gate of its own.
   if (o.detector == "sc" && in.est && !o.no_drift_gate) r.drift_gate = loop::DriftGateConfig{};
   if (r.verify)
@@ -438,6 +452,12 @@ Runner register_loops(CLI::App& app) {
                 "Scan Context with --est: register every proposal, also those the odometry contradicts by "
                 "more than 5 m + 10 % of the path between them");
   sub->add_flag("--no-verify", o->no_verify, "Skip the NDT-ICP verification");
+  sub->add_option(
+         "--starts", o->starts,
+         "NDT-ICP's starts: correlative (the best poses of a correlative search around the guess) or "
+         "every (NDT and ICP from each of the fixed offsets and yaws, the earlier method)")
+      ->check(CLI::IsMember({"correlative", "every"}))
+      ->capture_default_str();
   sub->add_option("--max-range", o->max_range_m, "Scan Context radius, m")->capture_default_str();
   sub->add_option("--sensor-height", o->sensor_height_m, "Sensor height above the ground, m (Scan Context)")
       ->capture_default_str();

@@ -183,6 +183,8 @@ nlohmann::json summary_json(const LoopsReport& r) {
            {{"descriptor_ms_per_keyframe", r.descriptor_ms_per_keyframe},
             {"query_ms_per_keyframe", r.query_ms_per_keyframe},
             {"verification_ms_per_call", r.verification_ms_per_call},
+            {"verification_ms_median", r.verification_ms_median},
+            {"verification_ms_max", r.verification_ms_max},
             {"verification_calls", r.verify ? r.registration_calls() : 0},
             {"verification_wall_s", r.verification_wall_s}}}};
 }
@@ -258,7 +260,8 @@ void print_loops_report(const LoopsReport& r, std::ostream& out) {
   s += fmt::format("timings: descriptor {:.2f} ms/keyframe, query {:.3f} ms/keyframe",
                    r.descriptor_ms_per_keyframe, r.query_ms_per_keyframe);
   if (r.verify)
-    s += fmt::format(", verification {:.0f} ms/call ({} calls, {:.1f} s wall)", r.verification_ms_per_call,
+    s += fmt::format(", verification {:.0f} ms/call (median {:.0f}, max {:.0f}; {} calls, {:.1f} s wall)",
+                     r.verification_ms_per_call, r.verification_ms_median, r.verification_ms_max,
                      r.registration_calls(), r.verification_wall_s);
   out << s << "\n";
 }

@@ -74,7 +74,9 @@ struct LoopsReport {
   double descriptor_ms_per_keyframe = 0.0;
   double query_ms_per_keyframe = 0.0;
   double verification_ms_per_call = 0.0;  ///< mean wall time of one call
-  double verification_wall_s = 0.0;       ///< of the whole stage, the clouds included
+  double verification_ms_median = 0.0;    ///< median (the upper middle one) and longest call
+  double verification_ms_max = 0.0;
+  double verification_wall_s = 0.0;  ///< of the whole stage, the clouds included
 };
 
 /// Fills report.rows, report.radii and the counts from the detector's proposal per keyframe and

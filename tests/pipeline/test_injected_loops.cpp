@@ -179,11 +179,20 @@ std::size_t accepted_detected(const std::vector<LoopRecord>& loops) {
 
 // One test for both checks: ctest runs every test in its own process, and the suite's set-up
 // (simulation and three pipelines, ~1.5 min) would otherwise run once per test.
-void expect_rejected(const PipelineRun& clean, const PipelineRun& run,
-                     const std::map<Pair, FalseKind>& kinds) {
+// The verification may find the true transform of a wrong-row pair (its correlative search spans
+// +-4 m along the track, the pair lies 3 m apart): accepted, the edge then says where the query
+// really is. What must never be accepted is an edge off by more than the loops table's bound.
+bool true_transform(const LoopRecord& l, const sim::RobotPath& path) {
+  const Eigen::Isometry3d truth = path.pose(l.match_stamp_s).inverse() * path.pose(l.query_stamp_s);
+  const Eigen::Isometry3d e = truth.inverse() * l.T_match_query;
+  return e.translation().norm() <= 0.5 && Eigen::AngleAxisd(e.linear()).angle() <= 2.0 * M_PI / 180.0;
+}
+
+void expect_rejected(const PipelineRun& clean, const PipelineRun& run, const std::map<Pair, FalseKind>& kinds,
+                     const sim::RobotPath& path) {
   // The clean run closes its loops, else there is nothing for a false one to spoil.
   ASSERT_GE(accepted_detected(clean.loops), 2u);
-  std::map<FalseKind, std::size_t> injected, rejected;
+  std::map<FalseKind, std::size_t> injected, rejected, accepted_true;
   for (const LoopRecord& l : run.loops) {
     if (!l.injected) continue;
     EXPECT_FALSE(l.forced);
@@ -191,11 +200,17 @@ void expect_rejected(const PipelineRun& clean, const PipelineRun& run,
     ++injected[kind];
     rejected[kind] += l.registered && !l.accepted;
     EXPECT_TRUE(l.registered && !l.gated) << l.query << "-" << l.match;
-    EXPECT_FALSE(l.accepted) << l.query << "-" << l.match << " fitness " << l.fitness;
+    if (l.accepted) {
+      ++accepted_true[kind];
+      EXPECT_TRUE(true_transform(l, path)) << l.query << "-" << l.match << " fitness " << l.fitness;
+    }
   }
-  std::printf("rejected by the registration: wrong-row %zu of %zu, random %zu of %zu\n",
-              rejected[FalseKind::WrongRow], injected[FalseKind::WrongRow], rejected[FalseKind::Random],
-              injected[FalseKind::Random]);
+  std::printf(
+      "rejected by the registration: wrong-row %zu of %zu, random %zu of %zu; accepted with the true "
+      "transform: wrong-row %zu, random %zu\n",
+      rejected[FalseKind::WrongRow], injected[FalseKind::WrongRow], rejected[FalseKind::Random],
+      injected[FalseKind::Random], accepted_true[FalseKind::WrongRow], accepted_true[FalseKind::Random]);
+  EXPECT_EQ(accepted_true[FalseKind::Random], 0u);  // a place 10 m away is out of the search
   EXPECT_GE(injected[FalseKind::WrongRow], 8u);
   EXPECT_GE(injected[FalseKind::Random], 3u);
   // The detector's own loops are untouched by the injections.
@@ -236,7 +251,7 @@ void expect_held_by_the_kernel(const PipelineRun& clean, const PipelineRun& run,
 TEST_F(InjectedLoopsOnShortRoute, FalseCandidatesAreRejectedAndForcedOnesHeldByTheCauchyKernel) {
   {
     SCOPED_TRACE("wrong-row and random candidates through verification");
-    expect_rejected(runs_[0], runs_[1], kinds_);
+    expect_rejected(runs_[0], runs_[1], kinds_, *path_);
   }
   {
     SCOPED_TRACE("false loops forced into the graph");

@@ -5,20 +5,39 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
+#include "arbor/registration/correlative_search.hpp"
 #include "arbor/registration/icp.hpp"
 #include "arbor/registration/ndt.hpp"
 #include "arbor/registration/registration_result.hpp"
 
 namespace arbor::registration {
 
+/// How the starts of NdtIcpConfig are spent.
+///  - Every: NDT then ICP from each start (offset x yaw), the best kept: the cost of a registration
+///    times the starts (15 by default), wherever the solution is plain.
+///  - Correlative: the starts come from a correlative search over (x, y, yaw) around the guess
+///    (correlative_search.hpp): NDT then ICP from its best pose, ICP alone from each of the next
+///    distinct ones; the best kept, the rest the ambiguity test's rivals. Every when the search
+///    finds nothing.
+enum class StartSearch : std::uint8_t { Every, Correlative };
+
 struct NdtIcpConfig {
+  StartSearch search = StartSearch::Correlative;
+  CorrelativeSearchConfig correlative;
   NdtConfig ndt = coarse_ndt();
   IcpConfig icp = fine_icp();
   /// Voxel leaf the source and target are reduced to before NDT (0: as given), m. ICP uses the
   /// clouds as given.
   double ndt_leaf_m = 0.25;
+  /// The source is thinned evenly to at most this many points before anything else (0: all):
+  /// every stage's cost grows with it, and the fitness is a mean that a uniform share of the points
+  /// estimates as well. A 64-beam KITTI-like submap holds 50-60 k points at 0.3 m, a vineyard one
+  /// about 18 k.
+  std::size_t max_source_points = 10000;
   /// The loop is accepted when converged and fitness <= this, m^2 (the paper's alignment-score
   /// threshold). LeGO-LOAM's 0.3 (historyKeyframeFitnessScore) cannot reject anything once the
   /// correspondences are cut at 0.5 m (fitness <= 0.25). Measured true alignments: 0.017-0.030
@@ -35,8 +54,12 @@ struct NdtIcpConfig {
   /// And each of those starts also turned by each of these yaws (about the source's z axis, rad):
   /// NDT's 1-2 m cubes pull in a yaw error of about 8 deg, not 15.
   std::vector<double> start_yaws_rad;
-  /// Accepted only when fitness <= this x alternative_fitness (an unambiguous solution).
-  double max_alternative_ratio = 0.9;
+  /// Accepted only when fitness <= this x alternative_fitness (an unambiguous solution). The rivals
+  /// of the correlative search are the places that really look alike, and come closer than those
+  /// a fixed set of starts happens to reach: on the `arbor loops` candidates of the simulated
+  /// serpentines, wrong alignments scored >= 0.952 (orchard) and >= 0.965 (vineyard) of their
+  /// rival, 19 of the vineyard's 25 right ones below 0.93. With StartSearch::Every 0.9 was used.
+  double max_alternative_ratio = 0.93;
   /// Two starts whose NDT landings are this close share one ICP (m, rad): ICP from the same pose
   /// would find the same solution again (0: an ICP for every start).
   double same_landing_m = 0.02;
@@ -50,6 +73,11 @@ struct NdtIcpConfig {
   /// off is handled by start_offsets_m instead.
   static NdtConfig coarse_ndt();
 };
+
+/// The finite points of `points`, at most max_points of them (0: no limit) taken evenly through
+/// the cloud's order (the i-th kept is the floor(i n / max_points)-th).
+std::vector<Eigen::Vector3f> evenly_thinned(const std::vector<Eigen::Vector3f>& points,
+                                            std::size_t max_points);
 
 /// Starts along the source's x axis (its direction of travel) every step_m out to +-reach_m.
 std::vector<Eigen::Vector3d> along_track_offsets(double reach_m, double step_m);

@@ -29,9 +29,9 @@ struct RegistrationResult {
   /// a right perturbation T_target_source * Exp(delta), delta = (translation m, rotation rad), the
   /// order of g2o's EDGE_SE3:QUAT. Zero when not converged.
   Matrix6d information = Matrix6d::Zero();
-  /// With several starts (NdtIcpConfig::start_offsets_m): the best fitness among the converged
-  /// solutions more than 0.5 m away from this one (infinity: none). Close to `fitness` means the
-  /// scene repeats (a vineyard row shifted by one vine) and the solution is ambiguous.
+  /// With several starts (NdtIcpConfig: the correlative poses or the fixed offsets): the best fitness among
+  /// the converged solutions more than 0.5 m away from this one (infinity: none). Close to `fitness` means
+  /// the scene repeats (a vineyard row shifted by one vine) and the solution is ambiguous.
   double alternative_fitness = std::numeric_limits<double>::infinity();
   int starts = 1;       ///< initial guesses tried
   std::string message;  ///< why it did not converge (empty when it did)
