@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine bench-realtime format format-check clean
+.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine bench-realtime bench-loops format format-check clean
 
 all: build
 
@@ -55,6 +55,9 @@ ROUTE ?= short
 SENSOR ?= os1-64
 bench-realtime: build
 	@bash scripts/bench_realtime.sh $(ARBOR) $(BENCH_DIR)/realtime $(ROUTE) $(SENSOR)
+
+bench-loops: build
+	@bash scripts/bench_loops.sh $(ARBOR) $(BENCH_DIR)/loops $(RECORDINGS)
 
 format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

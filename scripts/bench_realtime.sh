@@ -6,15 +6,29 @@
 # scan (median, p95, max, as the scan thread saw it), the real-time factor, the loop-closure work
 # per scan (on the loop thread), the longest wait for a late loop outcome, peak memory and RMSE.
 # Usage: scripts/bench_realtime.sh ARBOR_BINARY OUT_DIR [ROUTE [SENSOR [extra simulate flags]]]
-#   ROUTE: short (default, 907 scans, ~2 min in all) or serpentine (23,796 scans, ~40 min).
+#   ROUTE: short (default, 907 scans, ~2 min in all), serpentine (23,796 scans, ~40 min), or a
+#   KITTI / TUM pose file driven through config/scenes/orchard-block.yaml (`arbor simulate
+#   --route-file`): ../shared/data/kitti/poses/00_full.txt is the loop-rich 3.7 km of KITTI 00,
+#   4,540 scans (with SENSOR=hdl-64e, KITTI's sensor).
 set -euo pipefail
 arbor=$1 out=$2
 route=${3:-short} sensor=${4:-os1-64}
 shift $(($# < 4 ? $# : 4))
 mkdir -p "$out"
-seq="$out/seq-$route-$sensor"
-if [ ! -f "$seq/simulation.json" ]; then
-  "$arbor" simulate --scene vineyard --route "$route" --sensor "$sensor" --no-world --out "$seq" --force "$@"
+here=$(cd "$(dirname "$0")/.." && pwd)
+if [ -f "$route" ]; then
+  label=$(basename "$route" .txt)
+  seq="$out/seq-$label-$sensor"
+  if [ ! -f "$seq/simulation.json" ]; then
+    "$arbor" simulate --scene "$here/config/scenes/orchard-block.yaml" --route-file "$route" --sensor "$sensor" \
+      --no-world --out "$seq" --force "$@"
+  fi
+  route=$label
+else
+  seq="$out/seq-$route-$sensor"
+  if [ ! -f "$seq/simulation.json" ]; then
+    "$arbor" simulate --scene vineyard --route "$route" --sensor "$sensor" --no-world --out "$seq" --force "$@"
+  fi
 fi
 "$arbor" compare "$seq" --gt "$seq/poses.txt" --sensor "$sensor" --scene "$route" --out "$out/background"
 "$arbor" compare "$seq" --gt "$seq/poses.txt" --sensor "$sensor" --scene "$route" --modes sc-ndt-icp \

@@ -74,3 +74,34 @@ TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
   // The map is in the frame of the first scan, within the sensor's reach of the path.
   for (const auto& p : map.points) ASSERT_LT(p.head<2>().norm(), 130.0f);
 }
+
+// A keyframe keeps at most keyframe_max_points of its voxels, spread over the whole scan (its
+// extent and its intensities kept), and all of them under the bound.
+TEST(KeyframeCloud, KeepsAtMostTheBoundEvenlyOverTheScan) {
+  arbor::PointCloud scan;
+  for (int a = 0; a < 3600; ++a)
+    for (int r = 1; r <= 10; ++r) {
+      const double t = a * M_PI / 1800.0;
+      scan.points.emplace_back(static_cast<float>(2.0 * r * std::cos(t)),
+                               static_cast<float>(2.0 * r * std::sin(t)), 0.0f);
+      scan.intensity.push_back(static_cast<float>(r) / 10.0f);
+    }
+  scan.points.emplace_back(std::nanf(""), 0.0f, 0.0f);
+  scan.intensity.push_back(0.5f);
+  const arbor::PointCloud all = ap::keyframe_cloud(scan, 0.2);
+  ASSERT_GT(all.size(), 4000u);
+  EXPECT_EQ(ap::keyframe_cloud(scan, 0.2, all.size() + 10).size(), all.size());
+  const arbor::PointCloud kept = ap::keyframe_cloud(scan, 0.2, 2000);
+  ASSERT_EQ(kept.size(), 2000u);
+  ASSERT_EQ(kept.intensity.size(), kept.size());
+  // Every quadrant and every ring still there.
+  int quadrant[4] = {0, 0, 0, 0};
+  std::vector<int> ring(11, 0);
+  for (const auto& p : kept.points) {
+    ASSERT_TRUE(p.allFinite());
+    ++quadrant[(p.x() >= 0 ? 0 : 1) + (p.y() >= 0 ? 0 : 2)];
+    ++ring[static_cast<std::size_t>(std::lround(p.head<2>().norm() / 2.0))];
+  }
+  for (const int q : quadrant) EXPECT_GT(q, 300);
+  for (int r = 1; r <= 10; ++r) EXPECT_GT(ring[static_cast<std::size_t>(r)], 20) << r;
+}

@@ -34,7 +34,7 @@ Eigen::Isometry3d yaw_rotation(double yaw_rad) {
 
 }  // namespace
 
-PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m) {
+PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m, std::size_t max_points) {
   PointCloud finite;
   const bool intensity = scan.has_intensity();
   for (std::size_t i = 0; i < scan.size(); ++i) {
@@ -42,7 +42,15 @@ PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m) {
     finite.points.push_back(scan.points[i]);
     if (intensity) finite.intensity.push_back(scan.intensity[i]);
   }
-  return voxel_downsample(finite, leaf_m);
+  PointCloud voxels = voxel_downsample(finite, leaf_m);
+  if (max_points == 0 || voxels.size() <= max_points) return voxels;
+  // Evenly through the voxels' order (the order the scan first met them: its sweep).
+  PointCloud kept;
+  kept.stamp_s = voxels.stamp_s;
+  for (std::size_t i = 0; i < max_points; ++i) kept.push_back_from(voxels, i * voxels.size() / max_points);
+  kept.width = static_cast<std::uint32_t>(kept.size());
+  kept.height = 1;
+  return kept;
 }
 
 struct LoopCloser::Detectors {
@@ -68,7 +76,8 @@ void LoopCloser::prepare(LoopJob& job) const {
   if (job.cloud) return;
   if (!job.scan) throw std::invalid_argument("LoopCloser: a job without its scan");
   const auto start = std::chrono::steady_clock::now();
-  job.cloud = std::make_shared<const CompactCloud>(keyframe_cloud(*job.scan, config_.keyframe_leaf_m));
+  job.cloud = std::make_shared<const CompactCloud>(
+      keyframe_cloud(*job.scan, config_.keyframe_leaf_m, config_.keyframe_max_points));
   if (config_.detector == LoopDetectorKind::ScanContext)
     job.context = loop::make_scan_context(job.scan->points, detectors_->scan_context.config().descriptor);
   job.scan.reset();

@@ -133,7 +133,8 @@ class LoopCloser {
   std::size_t optimizations_ = 0;
 };
 
-/// The scan's finite points (and their intensities), voxel-downsampled.
-PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m);
+/// The scan's finite points (and their intensities), voxel-downsampled, then at most max_points of
+/// the voxels taken evenly through their order (0: all).
+PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m, std::size_t max_points = 0);
 
 }  // namespace arbor::pipeline

@@ -73,6 +73,11 @@ struct SlamConfig {
   int lego_submap_keyframes = 25;
   /// Voxel leaf of the keyframe clouds kept for verification and the map, m.
   double keyframe_leaf_m = 0.2;
+  /// And at most this many points each (0: no limit), taken evenly through the voxels: every
+  /// keyframe stays in memory to the end. An OS1-64 vineyard keyframe holds about 14 k voxels, a
+  /// 64-beam KITTI-like scan in the orchard block 33 k (3.7 km, 2,726 keyframes: 720 MB at 8 bytes a
+  /// point, 350 MB at this bound); the registration thins its source to 10 k anyway.
+  std::size_t keyframe_max_points = 16000;
   /// And of the clouds handed to the registration, m.
   double registration_leaf_m = 0.3;
 
