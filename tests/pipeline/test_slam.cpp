@@ -2,10 +2,14 @@
 // trajectory, graph and map are consistent with the front end it wraps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
 
+#include "arbor/core/compact_cloud.hpp"
+#include "arbor/core/voxel_grid.hpp"
 #include "arbor/pipeline/slam.hpp"
 #include "arbor/sim/lidar_model.hpp"
 #include "arbor/sim/route.hpp"
@@ -73,6 +77,31 @@ TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
   EXPECT_GT(map.size(), slam.keyframes().front().cloud->size());
   // The map is in the frame of the first scan, within the sensor's reach of the path.
   for (const auto& p : map.points) ASSERT_LT(p.head<2>().norm(), 130.0f);
+  // Built tile by tile, it is the one voxel grid of every keyframe's placed points (the tiles of
+  // 128 m from the origin cut this map, which spans both signs of x and y).
+  arbor::PointCloud placed;
+  for (std::size_t k = 0; k < slam.keyframes().size(); ++k) {
+    const Eigen::Isometry3f T = slam.graph().node(k).pose.cast<float>();
+    const arbor::CompactCloud& c = *slam.keyframes()[k].cloud;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      placed.points.push_back(T * c.point(i));
+      placed.intensity.push_back(c.intensity(i));
+    }
+  }
+  arbor::PointCloud reference = arbor::voxel_downsample(placed, slam.config().map_leaf_m);
+  ASSERT_EQ(map.size(), reference.size());
+  ASSERT_EQ(map.intensity.size(), map.size());
+  const auto sorted = [](const arbor::PointCloud& c) {
+    std::vector<std::array<float, 4>> v;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      v.push_back({c.points[i].x(), c.points[i].y(), c.points[i].z(), c.intensity[i]});
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  EXPECT_EQ(sorted(map), sorted(reference));
+  bool negative = false, positive = false;
+  for (const auto& p : map.points) (p.x() < 0.0f ? negative : positive) = true;
+  EXPECT_TRUE(negative && positive);
 }
 
 // A keyframe keeps at most keyframe_max_points of its voxels, spread over the whole scan (its
