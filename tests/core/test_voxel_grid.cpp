@@ -195,4 +195,11 @@ TEST(VoxelGrid, RejectsBadInput) {
 }
 
 }  // namespace
+TEST(EvenlySpaced, KeepsAtMostTheBoundSpreadThroughTheOrder) {
+  EXPECT_EQ(evenly_spaced(4, 0), (std::vector<std::size_t>{0, 1, 2, 3}));
+  EXPECT_EQ(evenly_spaced(3, 5), (std::vector<std::size_t>{0, 1, 2}));
+  EXPECT_EQ(evenly_spaced(10, 4), (std::vector<std::size_t>{0, 2, 5, 7}));
+  EXPECT_TRUE(evenly_spaced(0, 3).empty());
+}
+
 }  // namespace arbor

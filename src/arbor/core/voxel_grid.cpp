@@ -206,6 +206,13 @@ std::vector<std::size_t> voxel_representatives(const std::vector<Eigen::Vector3f
   return VoxelGrid(leaf_m).representatives(points);
 }
 
+std::vector<std::size_t> evenly_spaced(std::size_t n, std::size_t max_points) {
+  const std::size_t count = max_points == 0 ? n : std::min(n, max_points);
+  std::vector<std::size_t> out(count);
+  for (std::size_t i = 0; i < count; ++i) out[i] = count == n ? i : i * n / count;
+  return out;
+}
+
 PointCloud voxel_downsample(const PointCloud& cloud, double leaf_m) {
   if (!cloud.channels_consistent()) {
     throw std::invalid_argument("voxel grid: the cloud's channels are not as long as its points");

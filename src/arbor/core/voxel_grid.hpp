@@ -70,6 +70,10 @@ std::vector<Eigen::Vector3f> voxel_centroids(const std::vector<Eigen::Vector3f>&
 /// index), in voxel-number order. Keeps real returns and lets callers carry per-point attributes.
 std::vector<std::size_t> voxel_representatives(const std::vector<Eigen::Vector3f>& points, double leaf_m);
 
+/// Indices of at most max_points of n items spread evenly through their order: the i-th is
+/// floor(i n / max_points). All n (0, 1, ..., n - 1) when n <= max_points or max_points is 0.
+std::vector<std::size_t> evenly_spaced(std::size_t n, std::size_t max_points);
+
 /// The cloud reduced to its voxel representatives, with every channel it has; stamp_s kept,
 /// unorganised. Throws std::invalid_argument when the cloud's channels are not consistent.
 PointCloud voxel_downsample(const PointCloud& cloud, double leaf_m);

@@ -47,7 +47,7 @@ PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m, std::size_t max
   // Evenly through the voxels' order (the order the scan first met them: its sweep).
   PointCloud kept;
   kept.stamp_s = voxels.stamp_s;
-  for (std::size_t i = 0; i < max_points; ++i) kept.push_back_from(voxels, i * voxels.size() / max_points);
+  for (const std::size_t i : evenly_spaced(voxels.size(), max_points)) kept.push_back_from(voxels, i);
   kept.width = static_cast<std::uint32_t>(kept.size());
   kept.height = 1;
   return kept;

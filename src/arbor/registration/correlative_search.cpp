@@ -168,8 +168,8 @@ std::vector<PosePeak> correlative_search(const std::vector<Eigen::Vector3f>& sou
   source_band = voxel_centroids(source_band, config.source_leaf_m);
   if (config.max_source_points > 0 && source_band.size() > config.max_source_points) {
     std::vector<Eigen::Vector3f> kept;  // evenly through the cloud's order
-    for (std::size_t i = 0; i < config.max_source_points; ++i)
-      kept.push_back(source_band[i * source_band.size() / config.max_source_points]);
+    for (const std::size_t i : evenly_spaced(source_band.size(), config.max_source_points))
+      kept.push_back(source_band[i]);
     source_band.swap(kept);
   }
   const ScoreGrid g = score_grid(target_band, config);

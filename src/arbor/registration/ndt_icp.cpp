@@ -37,8 +37,7 @@ std::vector<Eigen::Vector3f> evenly_thinned(const std::vector<Eigen::Vector3f>& 
   if (max_points == 0 || finite.size() <= max_points) return finite;
   std::vector<Eigen::Vector3f> out;
   out.reserve(max_points);
-  // The i-th kept point is the floor(i n / max)-th: spread evenly over the cloud's order.
-  for (std::size_t i = 0; i < max_points; ++i) out.push_back(finite[i * finite.size() / max_points]);
+  for (const std::size_t i : evenly_spaced(finite.size(), max_points)) out.push_back(finite[i]);
   return out;
 }
 
