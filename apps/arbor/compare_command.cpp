@@ -175,6 +175,7 @@ int run_compare(const CompareOptions& o) {
     SlamRunOptions run;
     run.mode = mode;
     run.max_frames = o.max_frames;
+    run.keep_map = !world.empty();  // to score it
     const SlamRunResult r = run_slam(seq, config, out / mode, run);
     const eval::EvalReport e = eval::evaluate(gt, r.trajectory);
     Row row{mode,

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arbor/frontend/scan_check.hpp"
+#include "arbor/io/cloud_stream.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/g2o.hpp"
@@ -266,6 +267,28 @@ void LoopFlags::apply(pipeline::SlamConfig& config) const {
   if (apply_delay >= 0) config.schedule.apply_delay_keyframes = apply_delay;
 }
 
+namespace {
+
+// The map streamed into map.pcd and map.ply tile by tile (io::CloudStreamWriter), so that a long
+// run's map is never held whole; `keep` also collects it.
+void write_map(const pipeline::Slam& slam, const fs::path& out, PointCloud* keep) {
+  using W = io::CloudStreamWriter;
+  const bool intensity = slam.map_has_intensity();
+  W writer({{out / "map.pcd", W::Format::PcdCompressed}, {out / "map.ply", W::Format::PlyBinary}}, intensity);
+  slam.map_tiles([&](const PointCloud& tile) {
+    writer.append(tile);
+    if (!keep) return;
+    keep->points.insert(keep->points.end(), tile.points.begin(), tile.points.end());
+    keep->intensity.insert(keep->intensity.end(), tile.intensity.begin(), tile.intensity.end());
+  });
+  writer.commit();
+  if (!keep) return;
+  keep->width = static_cast<std::uint32_t>(keep->points.size());
+  keep->height = 1;
+}
+
+}  // namespace
+
 SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config, const fs::path& out,
                        const SlamRunOptions& o) {
   std::error_code failed;
@@ -311,9 +334,7 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   io::write_kitti_trajectory(out / "trajectory.txt", result.trajectory);
   io::write_tum_trajectory(out / "trajectory_tum.txt", result.trajectory);
   io::write_kitti_trajectory(out / "odometry.txt", slam.odometry());
-  result.map = slam.map();
-  io::write_pcd(out / "map.pcd", result.map, io::PcdEncoding::BinaryCompressed);
-  io::write_ply(out / "map.ply", result.map);
+  write_map(slam, out, o.keep_map ? &result.map : nullptr);
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
   io::write_frontend_config(out / "config.yaml", config.frontend);

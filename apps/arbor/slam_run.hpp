@@ -23,11 +23,16 @@ struct SlamRunOptions {
   /// Set (by a signal handler) to stop after the current scan: the run then finishes as if the
   /// source had ended there, and summary.json says "interrupted": true. nullptr: never.
   const volatile std::sig_atomic_t* stop = nullptr;
+  /// Also return the map in SlamRunResult::map (to score it); otherwise it is only streamed into
+  /// map.pcd / map.ply, tile by tile, and never held whole.
+  bool keep_map = false;
 };
 
 struct SlamRunResult {
-  Trajectory trajectory;   ///< corrected, one pose per frame
-  PointCloud map;          ///< rebuilt from the corrected keyframes, in the frame of the first scan
+  Trajectory trajectory;  ///< corrected, one pose per frame
+  /// Rebuilt from the corrected keyframes, in the frame of the first scan; empty unless
+  /// SlamRunOptions::keep_map.
+  PointCloud map;
   nlohmann::json summary;  ///< what summary.json holds
 };
 

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "arbor/io/cloud_stream.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/g2o.hpp"
 #include "arbor/io/pcd.hpp"
@@ -105,7 +106,12 @@ std::vector<std::string> SlamNode::save() {
   note(dir / "trajectory_tum.txt");
   io::write_tum_trajectory(dir / "odometry_tum.txt", slam_.odometry());
   note(dir / "odometry_tum.txt");
-  io::write_pcd(dir / "map.pcd", slam_.map());
+  {  // streamed tile by tile: a long session's map is never held whole
+    io::CloudStreamWriter map({{dir / "map.pcd", io::CloudStreamWriter::Format::PcdCompressed}},
+                              slam_.map_has_intensity());
+    slam_.map_tiles([&map](const arbor::PointCloud& tile) { map.append(tile); });
+    map.commit();
+  }
   note(dir / "map.pcd");
   io::write_g2o(dir / "graph.g2o", slam_.graph());
   note(dir / "graph.g2o");

@@ -1,4 +1,5 @@
 // write_pcd: the PCD writer (the reader is in pcd.cpp).
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +12,7 @@
 
 #include "arbor/io/atomic_file.hpp"
 #include "arbor/io/detail/binary_codec.hpp"
+#include "arbor/io/detail/cloud_write.hpp"
 #include "arbor/io/detail/text_scan.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/lzf.hpp"
@@ -67,22 +69,8 @@ void check_writable(const fs::path& file, const PointCloud& c) {
   }
 }
 
-std::string make_header(const PointCloud& c, const std::vector<OutField>& fields, PcdEncoding encoding) {
-  std::string names, sizes, types, counts;
-  for (const OutField& f : fields) {
-    names += std::string(" ") + f.name;
-    sizes += " " + std::to_string(f.size);
-    types += std::string(" ") + f.type;
-    counts += " 1";
-  }
-  const bool organised = c.height > 1;
-  const char* data = encoding == PcdEncoding::Ascii    ? "ascii"
-                     : encoding == PcdEncoding::Binary ? "binary"
-                                                       : "binary_compressed";
-  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names + "\nSIZE" + sizes +
-         "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " + std::to_string(organised ? c.width : c.size()) +
-         "\nHEIGHT " + std::to_string(organised ? c.height : 1) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " +
-         std::to_string(c.size()) + "\nDATA " + data + "\n";
+detail::WrittenChannels channels_of(const PointCloud& c) {
+  return {c.has_intensity(), c.has_ring(), c.has_time()};
 }
 
 Bytes ascii_body(const std::vector<OutField>& fields, std::size_t n) {
@@ -108,47 +96,108 @@ std::size_t record_size(const std::vector<OutField>& fields) {
   return size;
 }
 
-Bytes compressed_body(const fs::path& file, const std::vector<OutField>& fields, std::size_t n) {
-  Bytes arrays;
-  arrays.reserve(n * record_size(fields));
-  for (const OutField& f : fields) {
-    for (std::size_t i = 0; i < n; ++i) append_bits(arrays, f.bits(i), f.size);
-  }
-  const Bytes packed = lzf_compress(arrays.data(), arrays.size());
-  if (packed.size() > std::numeric_limits<std::uint32_t>::max() ||
-      arrays.size() > std::numeric_limits<std::uint32_t>::max()) {
-    throw FormatError(
-        file, "", "cloud of " + std::to_string(arrays.size()) + " bytes is too large for binary_compressed");
-  }
-  Bytes out;
-  append_bits(out, packed.size(), 4);
-  append_bits(out, arrays.size(), 4);
-  out.insert(out.end(), packed.begin(), packed.end());
-  return out;
-}
-
 }  // namespace
 
 void write_pcd(const fs::path& file, const PointCloud& cloud, PcdEncoding encoding) {
   check_writable(file, cloud);
   const std::vector<OutField> fields = output_fields(cloud);
-  const std::string header = make_header(cloud, fields, encoding);
+  const bool organised = cloud.height > 1;
+  const std::string header = detail::pcd_header(channels_of(cloud), organised ? cloud.width : cloud.size(),
+                                                organised ? cloud.height : 1, cloud.size(), encoding);
+  AtomicFile atomic(file);
+  std::ofstream& out = atomic.stream();
+  out.write(header.data(), static_cast<std::streamsize>(header.size()));
+  if (encoding == PcdEncoding::BinaryCompressed) {
+    detail::write_pcd_compressed_body(
+        out, file, detail::pcd_field_sizes(channels_of(cloud)), cloud.size(),
+        [&fields](std::size_t f, std::size_t first, std::size_t count, Bytes& bytes) {
+          for (std::size_t i = first; i < first + count; ++i)
+            append_bits(bytes, fields[f].bits(i), fields[f].size);
+        });
+    atomic.commit();
+    return;
+  }
   Bytes body;
   if (encoding == PcdEncoding::Ascii) {
     body = ascii_body(fields, cloud.size());
-  } else if (encoding == PcdEncoding::Binary) {
+  } else {
     body.reserve(cloud.size() * record_size(fields));
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       for (const OutField& f : fields) append_bits(body, f.bits(i), f.size);
     }
-  } else {
-    body = compressed_body(file, fields, cloud.size());
   }
-  AtomicFile atomic(file);
-  std::ofstream& out = atomic.stream();
-  out.write(header.data(), static_cast<std::streamsize>(header.size()));
   out.write(reinterpret_cast<const char*>(body.data()), static_cast<std::streamsize>(body.size()));
   atomic.commit();
 }
+
+namespace detail {
+
+std::vector<std::size_t> pcd_field_sizes(const WrittenChannels& c) {
+  std::vector<std::size_t> sizes = {4, 4, 4};
+  if (c.intensity) sizes.push_back(4);
+  if (c.ring) sizes.push_back(2);
+  if (c.time) sizes.push_back(4);
+  return sizes;
+}
+
+std::string pcd_header(const WrittenChannels& c, std::size_t width, std::size_t height, std::size_t points,
+                       PcdEncoding encoding) {
+  std::string names = " x y z", sizes = " 4 4 4", types = " F F F", counts = " 1 1 1";
+  const auto add = [&](const char* name, const char* size, const char* type) {
+    names += std::string(" ") + name;
+    sizes += std::string(" ") + size;
+    types += std::string(" ") + type;
+    counts += " 1";
+  };
+  if (c.intensity) add("intensity", "4", "F");
+  if (c.ring) add("ring", "2", "U");
+  if (c.time) add("time", "4", "F");
+  const char* data = encoding == PcdEncoding::Ascii    ? "ascii"
+                     : encoding == PcdEncoding::Binary ? "binary"
+                                                       : "binary_compressed";
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names + "\nSIZE" + sizes +
+         "\nTYPE" + types + "\nCOUNT" + counts + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " +
+         std::to_string(height) + "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(points) + "\nDATA " +
+         data + "\n";
+}
+
+void write_pcd_compressed_body(std::ostream& out, const fs::path& file,
+                               const std::vector<std::size_t>& field_sizes, std::size_t points,
+                               const FieldChunk& fill) {
+  std::size_t record = 0;
+  for (const std::size_t s : field_sizes) record += s;
+  const std::uint64_t raw = std::uint64_t{record} * points;
+  const auto too_large = [&](std::uint64_t bytes) {
+    return FormatError(file, "",
+                       "cloud of " + std::to_string(bytes) + " bytes is too large for binary_compressed");
+  };
+  if (raw > std::numeric_limits<std::uint32_t>::max()) throw too_large(raw);
+  const std::streampos sizes_at = out.tellp();
+  Bytes sizes;
+  append_bits(sizes, 0, 4);
+  append_bits(sizes, raw, 4);
+  out.write(reinterpret_cast<const char*>(sizes.data()), 8);
+  constexpr std::size_t kChunkPoints = 1u << 18;  // 1 MiB of a 4-byte field
+  std::uint64_t packed_total = 0;
+  Bytes chunk;
+  for (std::size_t f = 0; f < field_sizes.size(); ++f) {
+    for (std::size_t first = 0; first < points; first += kChunkPoints) {
+      chunk.clear();
+      fill(f, first, std::min(kChunkPoints, points - first), chunk);
+      const Bytes packed = lzf_compress(chunk.data(), chunk.size());
+      out.write(reinterpret_cast<const char*>(packed.data()), static_cast<std::streamsize>(packed.size()));
+      packed_total += packed.size();
+    }
+  }
+  if (packed_total > std::numeric_limits<std::uint32_t>::max()) throw too_large(packed_total);
+  const std::streampos end = out.tellp();
+  sizes.clear();
+  append_bits(sizes, packed_total, 4);
+  out.seekp(sizes_at);
+  out.write(reinterpret_cast<const char*>(sizes.data()), 4);
+  out.seekp(end);
+}
+
+}  // namespace detail
 
 }  // namespace arbor::io

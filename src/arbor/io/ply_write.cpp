@@ -6,6 +6,7 @@
 
 #include "arbor/io/atomic_file.hpp"
 #include "arbor/io/detail/binary_codec.hpp"
+#include "arbor/io/detail/cloud_write.hpp"
 #include "arbor/io/detail/text_scan.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/ply.hpp"
@@ -26,17 +27,6 @@ void check_writable(const fs::path& file, const PointCloud& cloud) {
                     (!cloud.has_time() || finite(cloud.time_s[i]));
     if (!ok) throw FormatError(file, "point " + std::to_string(i), "cannot write a non-finite value");
   }
-}
-
-std::string header_text(const PointCloud& cloud, PlyEncoding encoding) {
-  static const char* const formats[] = {"ascii", "binary_little_endian", "binary_big_endian"};
-  std::string h = "ply\nformat " + std::string(formats[static_cast<int>(encoding)]) + " 1.0\n";  // enum order
-  h += "comment written by ArborSLAM\nelement vertex " + std::to_string(cloud.size()) + "\n";
-  h += "property float x\nproperty float y\nproperty float z\n";
-  if (cloud.has_intensity()) h += "property float intensity\n";
-  if (cloud.has_ring()) h += "property ushort ring\n";
-  if (cloud.has_time()) h += "property float time\n";
-  return h + "end_header\n";
 }
 
 // Appends values in the file's encoding; ascii values are followed by a space that end_record()
@@ -80,7 +70,8 @@ void write_ply(const fs::path& file, const PointCloud& cloud, PlyEncoding encodi
   std::ofstream& out = atomic.stream();
   RecordWriter writer(encoding);
   std::string& buffer = writer.buffer();
-  buffer = header_text(cloud, encoding);
+  buffer =
+      detail::ply_header({cloud.has_intensity(), cloud.has_ring(), cloud.has_time()}, cloud.size(), encoding);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     for (int k = 0; k < 3; ++k) writer.value(cloud.points[i][k]);
     if (cloud.has_intensity()) writer.value(cloud.intensity[i]);
@@ -95,5 +86,20 @@ void write_ply(const fs::path& file, const PointCloud& cloud, PlyEncoding encodi
   if (cloud.empty()) out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
   atomic.commit();
 }
+
+namespace detail {
+
+std::string ply_header(const WrittenChannels& c, std::size_t points, PlyEncoding encoding) {
+  static const char* const formats[] = {"ascii", "binary_little_endian", "binary_big_endian"};
+  std::string h = "ply\nformat " + std::string(formats[static_cast<int>(encoding)]) + " 1.0\n";  // enum order
+  h += "comment written by ArborSLAM\nelement vertex " + std::to_string(points) + "\n";
+  h += "property float x\nproperty float y\nproperty float z\n";
+  if (c.intensity) h += "property float intensity\n";
+  if (c.ring) h += "property ushort ring\n";
+  if (c.time) h += "property float time\n";
+  return h + "end_header\n";
+}
+
+}  // namespace detail
 
 }  // namespace arbor::io

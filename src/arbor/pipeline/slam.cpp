@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <stdexcept>
@@ -14,7 +15,7 @@ namespace arbor::pipeline {
 
 namespace {
 
-constexpr double kMapTile_m = 128.0;  ///< side of the tiles the map is built in (Slam::map)
+constexpr double kMapTile_m = 64.0;  ///< side of the tiles the map is built in (Slam::map_tiles)
 
 double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -170,22 +171,25 @@ Trajectory Slam::odometry() const {
   return t;
 }
 
-PointCloud Slam::map() const {
+bool Slam::map_has_intensity() const {
   // Intensity when every keyframe with points has it (an empty keyframe says nothing).
   bool intensity = false;
-  for (const Keyframe& kf : keyframes_) {
+  for (std::size_t k = 0; k < poses_.size(); ++k) {
+    const Keyframe& kf = keyframes_[k];
     if (!kf.cloud || kf.cloud->empty()) continue;
-    if (!kf.cloud->has_intensity()) {
-      intensity = false;
-      break;
-    }
+    if (!kf.cloud->has_intensity()) return false;
     intensity = true;
   }
+  return intensity;
+}
+
+void Slam::map_tiles(const std::function<void(const PointCloud& tile)>& visit) const {
   // Built tile by tile: a tile (a whole number of voxels from the origin, so every voxel lies in
   // one) gathers the points of every keyframe that reaches it and is voxelised on its own. Only one
-  // tile's points are ever held beside the map, where merging every keyframe first held them all
-  // (3 GB of working set for the 33 M points of a 3.7 km orchard drive). The voxels are those of
-  // one voxel grid over all the points, in tile order.
+  // tile's points are ever held, where merging every keyframe first held them all (3 GB of working
+  // set for the 33 M points of a 3.7 km orchard drive). The voxels are those of one voxel grid over
+  // all the points, in tile order.
+  const bool intensity = map_has_intensity();
   const double leaf = config_.map_leaf_m;
   const double tile = leaf * std::max(1.0, std::round(kMapTile_m / leaf));
   using TileKey = std::pair<long long, long long>;  // (y, x): row by row
@@ -207,9 +211,10 @@ PointCloud Slam::map() const {
     for (long long y = lo.first; y <= hi.first; ++y)
       for (long long x = lo.second; x <= hi.second; ++x) reach[{y, x}].push_back(k);
   }
-  PointCloud merged;
+  PointCloud part;
   for (const auto& [key, frames] : reach) {
-    PointCloud part;
+    part.points.clear();
+    part.intensity.clear();
     for (const std::size_t k : frames) {
       const Eigen::Isometry3f T = poses_[k].cast<float>();
       const CompactCloud& c = *keyframes_[k].cloud;
@@ -220,10 +225,20 @@ PointCloud Slam::map() const {
         if (intensity) part.intensity.push_back(c.intensity(i));
       }
     }
-    const PointCloud voxels = voxel_downsample(part, leaf);
-    merged.points.insert(merged.points.end(), voxels.points.begin(), voxels.points.end());
-    merged.intensity.insert(merged.intensity.end(), voxels.intensity.begin(), voxels.intensity.end());
+    if (part.points.empty()) continue;
+    PointCloud voxels = voxel_downsample(part, leaf);
+    voxels.width = static_cast<std::uint32_t>(voxels.size());
+    voxels.height = 1;
+    visit(voxels);
   }
+}
+
+PointCloud Slam::map() const {
+  PointCloud merged;
+  map_tiles([&merged](const PointCloud& tile) {
+    merged.points.insert(merged.points.end(), tile.points.begin(), tile.points.end());
+    merged.intensity.insert(merged.intensity.end(), tile.intensity.begin(), tile.intensity.end());
+  });
   merged.width = static_cast<std::uint32_t>(merged.points.size());
   merged.height = 1;
   return merged;

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -62,6 +63,12 @@ class Slam {
   /// The keyframe clouds merged at the optimised poses, voxel-downsampled to map_leaf_m (the
   /// keyframes applied so far).
   PointCloud map() const;
+  /// The same map a tile at a time (64 m squares, in row order; their concatenation is map()), so
+  /// that it can be written as it is built without ever being held whole. The tile passed to
+  /// `visit` is valid during the call.
+  void map_tiles(const std::function<void(const PointCloud& tile)>& visit) const;
+  /// Whether map() carries intensities (every keyframe with points has them).
+  bool map_has_intensity() const;
 
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
   std::size_t frames() const { return frames_.size(); }  ///< scans processed
