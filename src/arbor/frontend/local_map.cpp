@@ -32,7 +32,7 @@ void LocalMapConfig::validate() const {
           "must be finite and >= 0 (0 keeps all)");
 }
 
-LocalMap::LocalMap(const LocalMapConfig& config) : config_(config) {
+LocalMap::LocalMap(const LocalMapConfig& config) : config_(config), trees_(std::make_unique<Trees>()) {
   config_.validate();
   if (config_.edge_leaf_m > 0.0) edge_voxels_ = std::make_unique<VoxelCentroidMap>(config_.edge_leaf_m);
   if (config_.surf_leaf_m > 0.0) surf_voxels_ = std::make_unique<VoxelCentroidMap>(config_.surf_leaf_m);
@@ -56,6 +56,7 @@ void LocalMap::add_keyframe(MapKeyframe keyframe) {
 }
 
 void LocalMap::clear() {
+  if (building_.valid()) building_.wait();
   keyframes_.clear();
   if (edge_voxels_) edge_voxels_->clear();
   if (surf_voxels_) surf_voxels_->clear();
@@ -99,8 +100,22 @@ std::vector<Eigen::Vector3f> map_points(const std::deque<MapKeyframe>& keyframes
 }  // namespace
 
 void LocalMap::rebuild() {
-  edge_tree_ = KdTree3f(map_points(keyframes_, &MapKeyframe::edges, edge_voxels_.get()));
-  surf_tree_ = KdTree3f(map_points(keyframes_, &MapKeyframe::surfs, surf_voxels_.get()));
+  // The points are taken now (the voxels change with the next keyframe); only the trees are built
+  // on the side. A build still running is waited for first: one at a time, in keyframe order.
+  if (building_.valid()) building_.wait();
+  auto edges = map_points(keyframes_, &MapKeyframe::edges, edge_voxels_.get());
+  auto surfs = map_points(keyframes_, &MapKeyframe::surfs, surf_voxels_.get());
+  building_ = std::async(std::launch::async, [edges = std::move(edges), surfs = std::move(surfs)]() mutable {
+    auto built = std::make_unique<Trees>();
+    built->edge = KdTree3f(std::move(edges));
+    built->surf = KdTree3f(std::move(surfs));
+    return built;
+  });
+}
+
+const LocalMap::Trees& LocalMap::trees() const {
+  if (building_.valid()) trees_ = building_.get();  // rethrows what the build threw
+  return *trees_;
 }
 
 }  // namespace arbor::frontend

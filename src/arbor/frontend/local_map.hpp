@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <deque>
+#include <future>
 #include <memory>
 #include <vector>
 
@@ -43,24 +44,34 @@ class LocalMap {
 
   /// Adds a keyframe, drops the ones now out of bounds and rebuilds both trees (the map changes
   /// only at keyframes, so a rebuild per keyframe is cheaper than an incremental tree per scan).
-  /// Non-finite points are dropped.
+  /// Non-finite points are dropped. The trees are built on a thread of their own while the caller
+  /// goes on (the next scan's projection, features and odometry need no map): edge_tree() and
+  /// surf_tree() wait for them. They hold the same points whenever they are built, so the results
+  /// do not depend on the timing.
   void add_keyframe(MapKeyframe keyframe);
   void clear();
 
   bool empty() const { return keyframes_.empty(); }
   std::size_t num_keyframes() const { return keyframes_.size(); }
   const std::deque<MapKeyframe>& keyframes() const { return keyframes_; }
-  const KdTree3f& edge_tree() const { return edge_tree_; }
-  const KdTree3f& surf_tree() const { return surf_tree_; }
+  /// The trees of the keyframes added so far (waiting for their build when it is still running;
+  /// call from the thread that adds keyframes).
+  const KdTree3f& edge_tree() const { return trees().edge; }
+  const KdTree3f& surf_tree() const { return trees().surf; }
 
  private:
+  struct Trees {
+    KdTree3f edge, surf;
+  };
   void prune();
   void rebuild();
+  const Trees& trees() const;
 
   LocalMapConfig config_;
   std::deque<MapKeyframe> keyframes_;  ///< oldest first
-  KdTree3f edge_tree_;
-  KdTree3f surf_tree_;
+  /// The built trees, and the build under way (taken into trees_ by the first accessor after it).
+  mutable std::unique_ptr<Trees> trees_;
+  mutable std::future<std::unique_ptr<Trees>> building_;
   /// The centroids of the keyframes' points per voxel, kept as keyframes come and go (null: leaf
   /// 0, the trees hold every point).
   std::unique_ptr<VoxelCentroidMap> edge_voxels_, surf_voxels_;
