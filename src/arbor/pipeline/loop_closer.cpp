@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <utility>
 
@@ -35,19 +36,27 @@ Eigen::Isometry3d yaw_rotation(double yaw_rad) {
 }  // namespace
 
 PointCloud keyframe_cloud(const PointCloud& scan, double leaf_m, std::size_t max_points) {
+  // One grid per thread, kept between calls: a fresh one spent three quarters of its time faulting
+  // in new pages for its tables (15 ms instead of 3.5 for a 64-beam scan).
+  thread_local std::unique_ptr<VoxelGrid> grid;
+  if (!grid || grid->leaf_m() != leaf_m) grid = std::make_unique<VoxelGrid>(leaf_m);
+  const PointCloud* in = &scan;
   PointCloud finite;
-  const bool intensity = scan.has_intensity();
-  for (std::size_t i = 0; i < scan.size(); ++i) {
-    if (!scan.points[i].allFinite()) continue;
-    finite.points.push_back(scan.points[i]);
-    if (intensity) finite.intensity.push_back(scan.intensity[i]);
+  const auto is_finite = [](const Eigen::Vector3f& p) { return p.allFinite(); };
+  if (!std::all_of(scan.points.begin(), scan.points.end(), is_finite)) {
+    for (std::size_t i = 0; i < scan.size(); ++i)
+      if (scan.points[i].allFinite()) finite.push_back_from(scan, i);
+    in = &finite;
   }
-  PointCloud voxels = voxel_downsample(finite, leaf_m);
-  if (max_points == 0 || voxels.size() <= max_points) return voxels;
-  // Evenly through the voxels' order (the order the scan first met them: its sweep).
+  // One point per voxel, then at most max_points of them evenly through the voxels' order (the
+  // order the scan first met them: its sweep).
+  const std::vector<std::size_t>& voxels = grid->representatives(in->points);
   PointCloud kept;
-  kept.stamp_s = voxels.stamp_s;
-  for (const std::size_t i : evenly_spaced(voxels.size(), max_points)) kept.push_back_from(voxels, i);
+  kept.stamp_s = scan.stamp_s;
+  const std::vector<std::size_t> pick = evenly_spaced(voxels.size(), max_points);
+  kept.points.reserve(pick.size());
+  if (in->has_intensity()) kept.intensity.reserve(pick.size());
+  for (const std::size_t i : pick) kept.push_back_from(*in, voxels[i]);
   kept.width = static_cast<std::uint32_t>(kept.size());
   kept.height = 1;
   return kept;
