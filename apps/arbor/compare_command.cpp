@@ -37,6 +37,7 @@ struct CompareOptions {
   std::string scene;  ///< the table's Scene column; default: the recording folder's name
   std::string world;  ///< a dense sample of the true surfaces; default: INPUT/world.ply when present
   bool sensor_given = false;
+  std::string frontend;  ///< --frontend: lego or dense (empty: the config's)
   std::size_t max_frames = 0;
   LoopFlags loops;
 };
@@ -151,7 +152,7 @@ int run_compare(const CompareOptions& o) {
   const io::ScanSource& seq = *scans;
   const Trajectory gt = read_ground_truth(o, seq);
   const frontend::LidarFrontendConfig front =
-      frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given);
+      frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given, o.frontend);
   check_output_dir("--out", o.out);
   check_stamps_overlap(o, seq, gt);
   fs::path input_dir = fs::absolute(recording_dir(o.input)).lexically_normal();
@@ -244,6 +245,8 @@ Runner register_compare(CLI::App& app) {
       "recording folder when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
   CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
+  sub->add_option("--frontend", o->frontend, "Front end for every mode: lego (the default) or dense")
+      ->check(CLI::IsMember({"lego", "dense"}));
   o->loops.add_to(*sub);
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();

@@ -1,6 +1,9 @@
 #pragma once
 // CPU time and peak memory of this process, reported the way the paper reports CPU rate.
 #include <sys/resource.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <chrono>
 #include <cstdlib>
@@ -33,6 +36,14 @@ inline double peak_memory_mib() {
 inline void reset_peak_memory() {
   std::ofstream clear("/proc/self/clear_refs");
   clear << "5";
+}
+
+/// Hands the heap's free pages back to the system (glibc keeps what a thread freed in its arena), so
+/// that the resident memory is what is in use; a no-op elsewhere.
+inline void return_free_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
 }
 
 /// Measures CPU rate over an interval: 100 % = one core busy the whole time (as `top` shows it).

@@ -40,7 +40,7 @@ extern "C" void on_sigint(int) {
 }
 
 struct RunOptions {
-  std::string input, topic, mode = "loam", out, sensor = "os1-64", config_file, loop, verify, gt;
+  std::string input, topic, mode = "loam", out, sensor = "os1-64", config_file, loop, verify, gt, frontend;
   bool report = false;
   bool sensor_given = false;  ///< --sensor was on the command line (it then overrides the config's)
   double map_voxel_m = 0.2;
@@ -50,7 +50,7 @@ struct RunOptions {
 
 pipeline::SlamConfig slam_config(const RunOptions& o) {
   pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(o.mode);
-  config.frontend = frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given);
+  config.frontend = frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given, o.frontend);
   if (!(std::isfinite(o.map_voxel_m) && o.map_voxel_m > 0.0))
     throw io::ConfigError("--map-voxel", "",
                           fmt::format("must be a finite size > 0 m, got {}", o.map_voxel_m));
@@ -123,6 +123,11 @@ Runner register_run(CLI::App& app) {
       sub->add_option("--sensor", o->sensor,
                       "Sensor preset: os1-64, hdl-64e, vlp-16 (overrides the --config file's)")
           ->capture_default_str();
+  sub->add_option(
+         "--frontend", o->frontend,
+         "Front end: lego (LeGO-LOAM, the paper's; the default) or dense (any LiDAR, no beam table); "
+         "overrides the --config file's")
+      ->check(CLI::IsMember({"lego", "dense"}));
   sub->add_option("--loop", o->loop, "Override the mode's loop detector: none, euclidean, sc")
       ->check(CLI::IsMember({"none", "euclidean", "sc"}));
   sub->add_option("--verify", o->verify, "Override the mode's loop verifier: icp (LeGO-LOAM's), ndt-icp")

@@ -33,7 +33,7 @@ struct FrameStats {
   std::vector<double> ms;
   frontend::FrontendTimings stage_sum;
   double loop_wait_ms = 0.0, max_loop_wait_ms = 0.0;
-  std::size_t keyframes = 0, warnings = 0;
+  std::size_t keyframes = 0, warnings = 0, degenerate = 0;
   void add(const pipeline::SlamFrameResult& r, double ms_frame) {
     ms.push_back(ms_frame);
     const auto& t = r.frontend.timings;
@@ -47,6 +47,7 @@ struct FrameStats {
     loop_wait_ms += r.loop_wait_ms;
     max_loop_wait_ms = std::max(max_loop_wait_ms, r.loop_wait_ms);
     keyframes += r.is_keyframe;
+    degenerate += r.frontend.degenerate;
     warnings += r.frontend.warnings.size();
   }
   double percentile(double q) const {
@@ -127,7 +128,9 @@ std::optional<PointCloud> usable_scan(const io::ScanSource& seq, std::size_t i,
   if (last_stamp_s && !(scan.stamp_s > *last_stamp_s))
     return skip("stamp_not_increasing", fmt::format("stamp {:.6f} s is not after the last scan's ({:.6f} s)",
                                                     scan.stamp_s, *last_stamp_s));
-  const frontend::ScanCheck check = frontend::check_scan(scan, config.sensor, config.scan_check);
+  frontend::ScanCheckConfig checks = config.scan_check;
+  checks.beams = config.kind == frontend::FrontendKind::Lego;  // the dense front end needs no beam table
+  const frontend::ScanCheck check = frontend::check_scan(scan, config.sensor, checks);
   if (check.problem != frontend::ScanProblem::None)
     return skip(frontend::to_string(check.problem), check.message);
   if (check.non_finite_points > 0) {
@@ -178,11 +181,13 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
   const double duration_s = traj.stamps_s.empty() ? 0.0 : traj.stamps_s.back() - traj.stamps_s.front();
   const pipeline::SlamConfig& c = slam.config();
   return {{"mode", o.mode},
+          {"frontend", frontend::to_string(c.frontend.kind)},
           {"detector", pipeline::to_string(c.detector)},
           {"verifier", c.detector == pipeline::LoopDetectorKind::None ? "" : pipeline::to_string(c.verifier)},
           {"input", input.string()},
           {"frames", f.ms.size()},
           {"keyframes", f.keyframes},
+          {"degenerate_scans", f.degenerate},
           {"length_m", traj.length_m()},
           {"duration_s", duration_s},
           {"wall_time_s", wall_s},
@@ -232,9 +237,11 @@ void check_output_dir(const std::string& flag, const fs::path& dir) {
 }
 
 frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
-                                                         const std::string& sensor, bool sensor_given) {
+                                                         const std::string& sensor, bool sensor_given,
+                                                         const std::string& frontend_kind) {
   frontend::LidarFrontendConfig config;
   if (!config_file.empty()) config = io::read_frontend_config(config_file);
+  if (!frontend_kind.empty()) config.kind = frontend::frontend_kind_from_string(frontend_kind);
   if (config_file.empty() || sensor_given) {
     try {
       config.sensor = frontend::sensor_preset(sensor);
@@ -273,6 +280,7 @@ namespace {
 // run's map is never held whole; `keep` also collects it.
 void write_map(const pipeline::Slam& slam, const fs::path& out, PointCloud* keep) {
   using W = io::CloudStreamWriter;
+  return_free_memory();  // what the run freed (scans, registration scratch) before the map's tiles
   const bool intensity = slam.map_has_intensity();
   W writer({{out / "map.pcd", W::Format::PcdCompressed}, {out / "map.ply", W::Format::PlyBinary}}, intensity);
   slam.map_tiles([&](const PointCloud& tile) {
@@ -294,6 +302,7 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   std::error_code failed;
   fs::create_directories(out, failed);
   if (failed) throw io::FileError(out, "", "cannot create the output directory: " + failed.message());
+  return_free_memory();  // a previous run's (compare runs the modes one after another)
   reset_peak_memory();
   pipeline::Slam slam(config);
   FrameStats stats;

@@ -42,9 +42,11 @@ void check_output_dir(const std::string& flag, const std::filesystem::path& dir)
 
 /// The front end's config from --config (a YAML file; empty: the defaults) and --sensor (a preset
 /// name; it overrides the file's sensor when given on the command line, and is the sensor when
-/// there is no file). io::ConfigError for an unknown preset.
+/// there is no file) and --frontend (lego or dense; empty: the file's, else lego). io::ConfigError
+/// for an unknown preset.
 frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
-                                                         const std::string& sensor, bool sensor_given);
+                                                         const std::string& sensor, bool sensor_given,
+                                                         const std::string& frontend_kind = "");
 
 /// The loop-closure flags of `run` and `compare`, applied over a mode's preset.
 struct LoopFlags {

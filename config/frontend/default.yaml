@@ -8,6 +8,7 @@
 # file, see config/sensors/), or an inline map of sensor keys. `arbor run --sensor` overrides it.
 sensor: os1-64
 
+frontend: lego                # lego (LeGO-LOAM, the paper's; needs the beam table) or dense (any LiDAR: see dense below)
 deskew: true                  # deskew scans that carry per-point times at constant velocity
 deskew_planar_only: true      # deskew with the planar motion only (x, y, yaw): roll, pitch, z are vibration
 deskew_velocity_window: 10    # deskew velocity = mean over this many past scans (>= 1)
@@ -134,3 +135,26 @@ mapping:                      # scan-to-map, 6-DoF LM against the local map of k
     max_keyframes: 50         # ... and at most this many, newest first
     edge_leaf_m: 0.2          # voxel leaf of the map's edge points, m
     surf_leaf_m: 0.3          # voxel leaf of the map's surf points, m
+
+dense:                        # the dense front end (frontend: dense): scans registered to voxel Gaussians of raw points
+  source_leaf_m: 0.5          # the scan is registered with one point per voxel of this, m
+  map_leaf_m: 0.15            # ... and joins the map with one point per voxel of this (<= map.voxel_m / 3), m
+  initial_threshold_m: 2      # correspondence gate until the motion model has been measured, m
+  min_threshold_m: 0.1        # the adaptive gate (3 sigma of the prediction's error) never closes below this, m
+  min_motion_m: 0.1           # scans that moved less do not update the gate, m
+  kernel_per_threshold: 1     # Tukey kernel scale, as a fraction of the gate
+  min_correspondences: 50     # fewer, and the scan keeps the prediction (with a warning)
+  step_tolerance_rad: 1e-05   # converged when a step after a fresh search is below these
+  step_tolerance_m: 1e-04
+  map:
+    voxel_m: 0.5              # side of the map's voxels (each a Gaussian of its points), m
+    max_points: 20            # a voxel takes no more points than this
+    min_points: 5             # a voxel with fewer points is never matched
+    radius_m: 100             # voxels farther than this from the robot are dropped, m
+  lm:
+    max_iterations: 30
+    reassociate_every: 1      # correspondences re-searched at every step (a lookup is a few hash probes)
+    min_residuals: 10
+    initial_lambda: 1e-04
+    max_lambda: 1e+06
+    degenerate_eigenvalue: 0.01  # an eigenvalue of H per residual below this is a direction kept at the prediction

@@ -20,6 +20,7 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   NodeParams p;
   nh.param<std::string>("config", p.config_file, p.config_file);
   nh.param<std::string>("sensor", p.sensor, p.sensor);
+  nh.param<std::string>("frontend", p.frontend, p.frontend);
   nh.param<std::string>("mode", p.mode, p.mode);
   nh.param<std::string>("output_dir", p.output_dir, p.output_dir);
   nh.param<std::string>("map_frame", p.map_frame, p.map_frame);
@@ -33,6 +34,8 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   const auto& modes = pipeline::slam_modes();
   require(std::find(modes.begin(), modes.end(), p.mode) != modes.end(), "mode",
           "unknown mode '" + p.mode + "' (loam, lego, sc-ndt-icp)");
+  require(p.frontend.empty() || p.frontend == "lego" || p.frontend == "dense", "frontend",
+          "unknown front end '" + p.frontend + "' (lego, dense)");
   require(!p.output_dir.empty(), "output_dir", "must not be empty");
   require(p.map_period_s > 0.0, "map_publish_period_s", "must be > 0");
   require(p.path_period_s > 0.0, "path_publish_period_s", "must be > 0");
@@ -52,6 +55,7 @@ pipeline::SlamConfig slam_config_of(const NodeParams& p) {
       throw io::ConfigError("~sensor", "", e.what());
     }
   }
+  if (!p.frontend.empty()) config.frontend.kind = frontend::frontend_kind_from_string(p.frontend);
   // A live topic: loop closure on its own thread, each correction applied as soon as it is ready;
   // a callback never waits for it.
   config.schedule.live = true;

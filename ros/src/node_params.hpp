@@ -13,6 +13,7 @@ namespace arbor::ros_node {
 struct NodeParams {
   std::string config_file;               ///< ~config: front-end YAML (empty: defaults)
   std::string sensor;                    ///< ~sensor: preset, overrides the file's sensor when set
+  std::string frontend;                  ///< ~frontend: lego or dense, overrides the file's when set
   std::string mode = "sc-ndt-icp";       ///< ~mode: loam | lego | sc-ndt-icp
   std::string output_dir = "arbor-out";  ///< ~output_dir: where ~save and shutdown write
   std::string map_frame = "map";

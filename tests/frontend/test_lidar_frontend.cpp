@@ -60,7 +60,8 @@ RunErrors errors(const std::vector<Eigen::Isometry3d>& gt, const std::vector<Eig
 }
 
 // The first ten frames of a KITTI sequence through the front end, against `poses_file`.
-RunErrors run_kitti(const std::string& sequence, const std::string& poses_file) {
+RunErrors run_kitti(const std::string& sequence, const std::string& poses_file,
+                    af::FrontendKind kind = af::FrontendKind::Lego) {
   const auto seq = arbor::test::data_dir() / "kitti" / "sequences" / sequence;
   const Eigen::Isometry3d Tr = arbor::io::read_kitti_calib_tr(seq / "calib.txt");
   const arbor::Trajectory gt = arbor::io::camera_poses_to_lidar(
@@ -70,6 +71,7 @@ RunErrors run_kitti(const std::string& sequence, const std::string& poses_file) 
 
   af::LidarFrontendConfig config;
   config.sensor = af::sensor_preset("hdl-64e");
+  config.kind = kind;
   af::LidarFrontend frontend(config);
   std::vector<Eigen::Isometry3d> est, truth;
   for (int k = 0; k < 10 && static_cast<std::size_t>(k) < gt.size(); ++k) {
@@ -88,8 +90,8 @@ RunErrors run_kitti(const std::string& sequence, const std::string& poses_file) 
   }
   const RunErrors e = errors(truth, est);
   std::printf(
-      "KITTI %s 0-9: median RPE %.1f mm %.3f deg, max %.1f mm, end point %.1f mm = %.2f %% of %.2f m\n",
-      sequence.c_str(), e.median_rpe_m * 1e3, e.median_rpe_deg, e.max_rpe_m * 1e3,
+      "KITTI %s 0-9 (%s): median RPE %.1f mm %.3f deg, max %.1f mm, end point %.1f mm = %.2f %% of %.2f m\n",
+      sequence.c_str(), af::to_string(kind), e.median_rpe_m * 1e3, e.median_rpe_deg, e.max_rpe_m * 1e3,
       e.drift_percent * e.distance_m * 10.0, e.drift_percent, e.distance_m);
   return e;
 }
@@ -113,6 +115,21 @@ TEST(LidarFrontend, Kitti00And07FirstTenFrames) {
   EXPECT_LT(e00.median_rpe_deg, 0.1);
   EXPECT_LT(e00.drift_percent, 1.5);
   const RunErrors e07 = run_kitti("07", "07.txt");
+  EXPECT_LT(e07.median_rpe_m, 0.02);
+  EXPECT_LT(e07.drift_percent * e07.distance_m / 100.0, 0.05);
+}
+
+// The dense front end on the same scans, with no ring and no beam table: the points alone. Measured:
+// 05 8.4 mm, 0.81 %; 00 7.9 mm, 0.88 %; 07 6.0 mm, end point 30.6 mm (issue 17's targets: a median
+// per-frame error of 2 cm at most and 1 % end drift).
+TEST(DenseFrontend, KittiFirstTenFramesMeetTheTargets) {
+  const RunErrors e05 = run_kitti("05", "05.txt", af::FrontendKind::Dense);
+  EXPECT_LT(e05.median_rpe_m, 0.02);
+  EXPECT_LT(e05.drift_percent, 1.0);
+  const RunErrors e00 = run_kitti("00", "00_semantickitti.txt", af::FrontendKind::Dense);
+  EXPECT_LT(e00.median_rpe_m, 0.02);
+  EXPECT_LT(e00.drift_percent, 1.0);
+  const RunErrors e07 = run_kitti("07", "07.txt", af::FrontendKind::Dense);
   EXPECT_LT(e07.median_rpe_m, 0.02);
   EXPECT_LT(e07.drift_percent * e07.distance_m / 100.0, 0.05);
 }

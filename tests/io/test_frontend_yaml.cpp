@@ -104,6 +104,18 @@ LidarFrontendConfig every_field_changed() {
   c.min_odometry_features = 35;
   c.max_prediction_gap_s = 2.5;
   c.scan_check = {50, 0.4, 0.2, 0.5};
+  c.kind = frontend::FrontendKind::Dense;
+  c.dense.map = {0.75, 25, 6, 80.0};
+  c.dense.source_leaf_m = 0.6;
+  c.dense.map_leaf_m = 0.2;
+  c.dense.initial_threshold_m = 1.5;
+  c.dense.min_threshold_m = 0.15;
+  c.dense.min_motion_m = 0.05;
+  c.dense.kernel_per_threshold = 0.8;
+  c.dense.min_correspondences = 60;
+  c.dense.step_tolerance_rad = 2e-5;
+  c.dense.step_tolerance_m = 3e-4;
+  c.dense.lm = {19, 2, 14, 2.5e-4, 5e6, 0.02};
   return c;
 }
 
@@ -135,7 +147,7 @@ TEST(FrontendYaml, EveryFieldChangedReadsBackEqual) {
   const std::set<std::string> keys = key_paths(frontend_config_to_yaml(LidarFrontendConfig{}));
   const std::vector<std::string> differ = frontend_config_differences(LidarFrontendConfig{}, changed);
   EXPECT_EQ(std::set<std::string>(differ.begin(), differ.end()), keys);
-  EXPECT_EQ(keys.size(), 115u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
+  EXPECT_EQ(keys.size(), 135u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
 
   const fs::path file = test::scratch_dir("frontend_yaml_round_trip") / "changed.yaml";
   write_frontend_config(file, changed);
@@ -167,8 +179,11 @@ TEST(FrontendYaml, ConfigStructsHaveOnlyTheFieldsTheFileKnows) {
   EXPECT_EQ(sizeof(frontend::OdometryConfig), 216u) << "OdometryConfig" << hint;
   EXPECT_EQ(sizeof(frontend::LocalMapConfig), 32u) << "LocalMapConfig" << hint;
   EXPECT_EQ(sizeof(frontend::MappingConfig), 272u) << "MappingConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 32u) << "ScanCheckConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 800u) << "LidarFrontendConfig" << hint;
+  // ScanCheckConfig::beams is set from the front end's kind, not read from the file.
+  EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 40u) << "ScanCheckConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::GaussianVoxelMapConfig), 24u) << "GaussianVoxelMapConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::DenseConfig), 136u) << "DenseConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 952u) << "LidarFrontendConfig" << hint;
 }
 
 TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {
@@ -254,7 +269,8 @@ TEST(FrontendYaml, UnknownKeysNameTheKeyAndLine) {
       {"mapping:\n  lm:\n    max_iteration: 3\n", "key mapping.lm.max_iteration (line 3)",
        "unknown key; expected one of: max_iterations, reassociate_every, min_residuals"},
       {"deskew: true\nodometri:\n  passes: 2\n", "key odometri (line 2)",
-       "expected one of: sensor, deskew, deskew_planar_only, deskew_velocity_window, min_odometry_features, "
+       "expected one of: sensor, frontend, deskew, deskew_planar_only, deskew_velocity_window, "
+       "min_odometry_features, "
        "max_prediction_gap_s, scan_check, projection, ground, segmentation, features, odometry, mapping"},
       {"mapping:\n  local_map:\n    radius: 3\n", "key mapping.local_map.radius (line 3)",
        "expected one of: radius_m, max_keyframes"},

@@ -78,7 +78,7 @@ TEST(Slam, WithoutLoopsTheTrajectoryIsTheOdometryAndTheGraphItsKeyframes) {
   // The map is in the frame of the first scan, within the sensor's reach of the path.
   for (const auto& p : map.points) ASSERT_LT(p.head<2>().norm(), 130.0f);
   // Built tile by tile, it is the one voxel grid of every keyframe's placed points (the tiles of
-  // 64 m from the origin cut this map, which spans both signs of x and y).
+  // 32 m from the origin cut this map, which spans both signs of x and y).
   arbor::PointCloud placed;
   for (std::size_t k = 0; k < slam.keyframes().size(); ++k) {
     const Eigen::Isometry3f T = slam.graph().node(k).pose.cast<float>();

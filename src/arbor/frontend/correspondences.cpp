@@ -319,11 +319,7 @@ std::vector<double> FeatureAlignmentProblem::distances(const Eigen::VectorXd& x)
 namespace {
 
 // One block's share of the normal equations, over all six parameters.
-struct Accumulator {
-  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
-  Vector6d g = Vector6d::Zero();
-  double cost = 0.0;
-  int residuals = 0;
+struct Accumulator : PoseNormalSum {
   template <int Rows>
   void add(const RobustLoss& loss, const Eigen::Matrix<double, Rows, 6>& J,
            const Eigen::Matrix<double, Rows, 1>& r, double d, bool want_normal_equations) {
@@ -381,13 +377,8 @@ double FeatureAlignmentProblem::evaluate(const Eigen::VectorXd& x, NormalEquatio
         plane_block(b - edge_blocks, parts[b]);
     }
   });
-  Accumulator total;
-  for (const Accumulator& p : parts) {
-    total.H += p.H;
-    total.g += p.g;
-    total.cost += p.cost;
-    total.residuals += p.residuals;
-  }
+  PoseNormalSum total;
+  for (const Accumulator& p : parts) total += p;
   if (ne) {
     const int n = dim();
     ne->reset(n);

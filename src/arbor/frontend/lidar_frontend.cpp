@@ -46,8 +46,17 @@ Eigen::Isometry3d planar_part(const Eigen::Isometry3d& T) {
 
 }  // namespace
 
+const char* to_string(FrontendKind kind) { return kind == FrontendKind::Dense ? "dense" : "lego"; }
+
+FrontendKind frontend_kind_from_string(const std::string& name) {
+  if (name == "lego") return FrontendKind::Lego;
+  if (name == "dense") return FrontendKind::Dense;
+  throw std::invalid_argument("frontend: \"" + name + "\" is not a front end (lego or dense)");
+}
+
 void LidarFrontendConfig::validate() const {
   sensor.validate();
+  dense.validate();
   projection.validate();
   ground.validate();
   segmentation.validate();
@@ -70,23 +79,28 @@ LidarFrontend::LidarFrontend(const LidarFrontendConfig& config)
       odometry_(config.odometry),
       mapping_(config.mapping) {
   config_.validate();
+  if (config_.kind == FrontendKind::Dense)
+    dense_ = std::make_unique<DenseOdometry>(config_.dense, config_.sensor.min_range_m,
+                                             config_.sensor.max_range_m);
 }
 
 LidarFrontend::~LidarFrontend() = default;
 LidarFrontend::LidarFrontend(LidarFrontend&&) noexcept = default;
 LidarFrontend& LidarFrontend::operator=(LidarFrontend&&) noexcept = default;
 
+const PointCloud& LidarFrontend::deskewed(const PointCloud& scan) {
+  last_deskewed_ = config_.deskew && scan.has_time() && scans_ > 0;
+  if (!last_deskewed_) return scan;
+  // Constant velocity over the sweep: the motion of one scan period at the last increment's rate.
+  Eigen::Isometry3d sweep = sweep_motion();
+  if (config_.deskew_planar_only) sweep = planar_part(sweep);
+  deskewed_ = deskew(scan, sweep, config_.sensor.scan_period_s());
+  return deskewed_;
+}
+
 void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
   Stopwatch sw;
-  const PointCloud* input = &scan;
-  last_deskewed_ = config_.deskew && scan.has_time() && scans_ > 0;
-  if (last_deskewed_) {
-    // Constant velocity over the sweep: the motion of one scan period at the last increment's rate.
-    Eigen::Isometry3d sweep = sweep_motion();
-    if (config_.deskew_planar_only) sweep = planar_part(sweep);
-    deskewed_ = deskew(scan, sweep, config_.sensor.scan_period_s());
-    input = &deskewed_;
-  }
+  const PointCloud* input = &deskewed(scan);
   out.timings.deskew_ms = sw.lap_ms();
   projector_->project(*input, projection_);
   out.timings.projection_ms = sw.lap_ms();
@@ -147,6 +161,7 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   if (!std::isfinite(scan.stamp_s)) throw std::invalid_argument("LidarFrontend: non-finite scan stamp");
   if (scans_ > 0 && scan.stamp_s < last_stamp_s_)
     throw std::invalid_argument("LidarFrontend: scan stamp goes back in time");
+  if (dense_) return process_dense(scan);
   FrontendResult out;
   out.stamp_s = scan.stamp_s;
   extract(scan, out);
@@ -173,18 +188,53 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   out.is_keyframe = mapped.is_keyframe;
   out.mapping_iterations = mapped.iterations;
   out.mapping_correspondences = mapped.correspondences;
+  out.degenerate = mapped.degenerate;
+  advance(out.T_world_lidar, scan.stamp_s, dt_s, out);
+  std::swap(prev_features_, curr_features_);
+  return out;
+}
+
+void LidarFrontend::advance(const Eigen::Isometry3d& T_world_lidar, double stamp_s, double dt_s,
+                            FrontendResult& out) {
   // The increment actually travelled (mapping's correction included) drives the next prediction.
-  out.T_prev_curr = scans_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_.inverse() * out.T_world_lidar;
+  out.T_prev_curr = scans_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_.inverse() * T_world_lidar;
   if (scans_ > 0) {
     last_increment_ = out.T_prev_curr;
     last_dt_s_ = dt_s;
   }
-  last_pose_ = out.T_world_lidar;
-  history_.emplace_back(scan.stamp_s, out.T_world_lidar);
+  last_pose_ = T_world_lidar;
+  history_.emplace_back(stamp_s, T_world_lidar);
   while (history_.size() > static_cast<std::size_t>(config_.deskew_velocity_window) + 1) history_.pop_front();
-  last_stamp_s_ = scan.stamp_s;
-  std::swap(prev_features_, curr_features_);
+  last_stamp_s_ = stamp_s;
   ++scans_;
+}
+
+FrontendResult LidarFrontend::process_dense(const PointCloud& scan) {
+  FrontendResult out;
+  out.stamp_s = scan.stamp_s;
+  Stopwatch sw;
+  const PointCloud& input = deskewed(scan);
+  out.timings.deskew_ms = sw.lap_ms();
+  const double dt_s = scans_ == 0 ? 0.0 : prediction_dt(scan.stamp_s, out);
+  const Eigen::Isometry3d predicted = scans_ == 0
+                                          ? Eigen::Isometry3d::Identity()
+                                          : last_pose_ * scaled_motion(last_increment_, last_dt_s_, dt_s);
+  const DenseResult d = dense_->process(input, predicted);
+  out.timings.mapping_ms = sw.lap_ms();
+  if (!d.warning.empty()) out.warnings.push_back(d.warning);
+  out.T_world_lidar = d.T_world_lidar;
+  out.mapped = d.registered && scans_ > 0;
+  out.predicted_only = !d.registered && scans_ > 0;
+  out.degenerate = d.degenerate;
+  out.mapping_iterations = d.iterations;
+  out.mapping_correspondences = d.correspondences;
+  out.surf_features = static_cast<std::size_t>(d.source_points);
+  // Keyframes by the mapping stage's rule: moved or turned enough since the last one.
+  const Eigen::Isometry3d since = last_keyframe_.inverse() * d.T_world_lidar;
+  out.is_keyframe = scans_ == 0 || since.translation().norm() > config_.mapping.keyframe_distance_m ||
+                    rotation_angle_rad(since.linear()) > config_.mapping.keyframe_angle_rad;
+  if (out.is_keyframe) last_keyframe_ = d.T_world_lidar;
+  advance(out.T_world_lidar, scan.stamp_s, dt_s, out);
   return out;
 }
 

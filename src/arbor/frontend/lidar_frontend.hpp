@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arbor/core/point_cloud.hpp"
+#include "arbor/frontend/dense_odometry.hpp"
 #include "arbor/frontend/features.hpp"
 #include "arbor/frontend/ground.hpp"
 #include "arbor/frontend/mapping.hpp"
@@ -23,14 +24,23 @@
 
 namespace arbor::frontend {
 
+/// Which front end registers the scans: LeGO-LOAM's (range image, features, two-step odometry,
+/// scan-to-map mapping; the paper's) or the dense one (dense_odometry.hpp: any LiDAR, no beam table).
+enum class FrontendKind { Lego, Dense };
+const char* to_string(FrontendKind kind);
+/// "lego" or "dense"; throws std::invalid_argument naming the accepted values.
+FrontendKind frontend_kind_from_string(const std::string& name);
+
 struct LidarFrontendConfig {
+  FrontendKind kind = FrontendKind::Lego;
   SensorConfig sensor = sensor_preset("os1-64");
   ProjectionConfig projection;
   GroundConfig ground;
   SegmentationConfig segmentation;
   FeatureConfig features;
   OdometryConfig odometry;
-  MappingConfig mapping;
+  MappingConfig mapping;  ///< also the keyframe rule of the dense front end
+  DenseConfig dense;      ///< the dense front end (kind Dense)
   /// Deskew scans that carry per-point times at constant velocity (see the two fields below;
   /// KITTI's scans have no times and are already deskewed).
   bool deskew = true;
@@ -84,6 +94,9 @@ struct FrontendResult {
   std::size_t surf_features = 0;    ///< less-flat points of the scan
   int mapping_iterations = 0;       ///< LM iterations of the scan-to-map registration
   int mapping_correspondences = 0;  ///< edge + plane matches at its last association
+  /// The registration left some direction unconstrained (kept at the prediction there): a long
+  /// row or a corridor.
+  bool degenerate = false;
   std::vector<std::string> warnings;
 };
 
@@ -117,6 +130,11 @@ class LidarFrontend {
                                        bool& predicted);
   /// The time since the last scan that the prediction extrapolates over (see max_prediction_gap_s).
   double prediction_dt(double stamp_s, FrontendResult& out);
+  /// `scan`, deskewed at constant velocity when it has times (into deskewed_), else itself.
+  const PointCloud& deskewed(const PointCloud& scan);
+  FrontendResult process_dense(const PointCloud& scan);
+  /// The pose registered for the scan of `stamp_s`: the motion state for the next prediction.
+  void advance(const Eigen::Isometry3d& T_world_lidar, double stamp_s, double dt_s, FrontendResult& out);
 
   LidarFrontendConfig config_;
   // Each stage keeps its buffers from scan to scan: the images, labels and feature lists of a
@@ -130,6 +148,8 @@ class LidarFrontend {
   FeatureSet curr_features_;
   ScanToScanOdometry odometry_;
   ScanToMapMapping mapping_;
+  std::unique_ptr<DenseOdometry> dense_;                             ///< kind Dense only
+  Eigen::Isometry3d last_keyframe_ = Eigen::Isometry3d::Identity();  ///< the dense front end's
   std::size_t scans_ = 0;
   PointCloud deskewed_;  ///< the last scan, deskewed (when last_deskewed_)
   bool last_deskewed_ = false;

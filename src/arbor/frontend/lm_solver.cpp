@@ -232,6 +232,12 @@ class LmRun {
 
 }  // namespace
 
+Eigen::VectorXd pose_step_tolerance(double rad, double m) {
+  Eigen::VectorXd tolerance(6);
+  tolerance << Eigen::Vector3d::Constant(rad), Eigen::Vector3d::Constant(m);
+  return tolerance;
+}
+
 LmResult solve_lm(LeastSquaresProblem& problem, Eigen::VectorXd& x, const Eigen::VectorXd& step_tolerance,
                   const LmConfig& config) {
   config.validate();

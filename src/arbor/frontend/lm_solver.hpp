@@ -44,6 +44,22 @@ struct NormalEquations {
   }
 };
 
+/// The normal equations of a 6-parameter pose problem over one block of residuals. Problems sum
+/// their blocks in a fixed order, so that a parallel evaluation gives the same sums on any thread count.
+struct PoseNormalSum {
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+  double cost = 0.0;
+  int residuals = 0;
+  PoseNormalSum& operator+=(const PoseNormalSum& o) {
+    H += o.H;
+    g += o.g;
+    cost += o.cost;
+    residuals += o.residuals;
+    return *this;
+  }
+};
+
 /// What the solver minimises. Implementations hold correspondences that `associate` re-searches
 /// and `evaluate` keeps fixed, so that LM's accept/reject test compares like with like.
 class LeastSquaresProblem {
@@ -80,6 +96,10 @@ struct LmResult {
   Eigen::VectorXd eigenvalues;  ///< of H / residuals at the last association, ascending
   std::string stop_reason;      ///< "small step", "max iterations", "too few correspondences", "no descent"
 };
+
+/// The step tolerance of a 6-parameter pose (roll, pitch, yaw, x, y, z): rad for the angles, m for
+/// the translation.
+Eigen::VectorXd pose_step_tolerance(double rad, double m);
 
 /// Minimises `problem` from x (updated in place). Converges when every |delta_i| <
 /// step_tolerance[i] on the first step after a re-association (so the final correspondences are

@@ -138,10 +138,8 @@ bool ScanToMapMapping::align(const Eigen::Isometry3d& predicted, MappingResult& 
   x0.tail<3>() = predicted.translation();
   FeatureAlignmentProblem problem(in, config_.edge, config_.planar, config_.robust, x0, {0, 1, 2, 3, 4, 5});
   Eigen::VectorXd x = problem.active_part(x0);
-  Eigen::VectorXd tolerance(6);
-  tolerance << Eigen::Vector3d::Constant(config_.step_tolerance_rad),
-      Eigen::Vector3d::Constant(config_.step_tolerance_m);
-  const LmResult lm = solve_lm(problem, x, tolerance, config_.lm);
+  const LmResult lm = solve_lm(
+      problem, x, pose_step_tolerance(config_.step_tolerance_rad, config_.step_tolerance_m), config_.lm);
 
   r.iterations = lm.iterations;
   r.correspondences = lm.residuals;

@@ -136,7 +136,8 @@ ScanCheck check_scan(const PointCloud& scan, const SensorConfig& sensor, const S
   } else if (finite < static_cast<std::size_t>(config.min_points)) {
     c.problem = ScanProblem::TooFewPoints;
     c.message = std::to_string(finite) + " points (< " + std::to_string(config.min_points) + ")";
-  } else if (std::string why = sensor_mismatch(scan, sensor, config); !why.empty()) {
+  } else if (std::string why = config.beams ? sensor_mismatch(scan, sensor, config) : std::string();
+             !why.empty()) {
     c.problem = ScanProblem::WrongSensor;
     c.message = "not a " + sensor.name + " scan: " + why;
   }

@@ -28,6 +28,9 @@ struct ScanCheckConfig {
   /// Of the beams between the lowest and highest one the points fall nearest to, the fraction that
   /// has points, below which the scan is from a sparser sensor (a VLP-16 read as an OS1-64: ~0.4).
   double min_beams_hit = 0.6;
+  /// Compare the points with the sensor's beam table (the three tests above). The dense front end,
+  /// which needs no beam table, turns it off (it is not a key of the front-end YAML).
+  bool beams = true;
   void validate() const;  ///< std::invalid_argument naming the field
 };
 

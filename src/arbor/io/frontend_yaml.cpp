@@ -17,9 +17,11 @@
 namespace arbor::io {
 namespace {
 
+using frontend::FrontendKind;
 using frontend::LidarFrontendConfig;
 using frontend::RobustKernel;
-using FrontendField = detail::BoundField<std::variant<float*, double*, int*, bool*, RobustKernel*>>;
+using FrontendField =
+    detail::BoundField<std::variant<float*, double*, int*, bool*, RobustKernel*, FrontendKind*>>;
 using Fields = std::vector<FrontendField>;
 
 // The key is the member's own name, so the file and the struct cannot drift apart by a typo.
@@ -49,6 +51,7 @@ void bind_solver(const std::string& stage, frontend::CorrespondenceConfig& edge,
 /// The top-level keys and the stages before odometry.
 void bind_stages(LidarFrontendConfig& c, Fields& out) {
   std::string section;
+  out.push_back(FrontendField{section, "frontend", &c.kind});
   out.insert(out.end(), {ARBOR_FIELD(c, deskew), ARBOR_FIELD(c, deskew_planar_only),
                          ARBOR_FIELD(c, deskew_velocity_window), ARBOR_FIELD(c, min_odometry_features),
                          ARBOR_FIELD(c, max_prediction_gap_s)});
@@ -102,6 +105,20 @@ Fields bind_fields(LidarFrontendConfig& c) {
   auto& l = c.mapping.local_map;
   out.insert(out.end(), {ARBOR_FIELD(l, radius_m), ARBOR_FIELD(l, max_keyframes), ARBOR_FIELD(l, edge_leaf_m),
                          ARBOR_FIELD(l, surf_leaf_m)});
+  section = "dense";
+  auto& d = c.dense;
+  out.insert(out.end(),
+             {ARBOR_FIELD(d, source_leaf_m), ARBOR_FIELD(d, map_leaf_m), ARBOR_FIELD(d, initial_threshold_m),
+              ARBOR_FIELD(d, min_threshold_m), ARBOR_FIELD(d, min_motion_m),
+              ARBOR_FIELD(d, kernel_per_threshold), ARBOR_FIELD(d, min_correspondences),
+              ARBOR_FIELD(d, step_tolerance_rad), ARBOR_FIELD(d, step_tolerance_m)});
+  section = "dense.map";
+  out.insert(out.end(), {ARBOR_FIELD(d.map, voxel_m), ARBOR_FIELD(d.map, max_points),
+                         ARBOR_FIELD(d.map, min_points), ARBOR_FIELD(d.map, radius_m)});
+  section = "dense.lm";
+  out.insert(out.end(), {ARBOR_FIELD(d.lm, max_iterations), ARBOR_FIELD(d.lm, reassociate_every),
+                         ARBOR_FIELD(d.lm, min_residuals), ARBOR_FIELD(d.lm, initial_lambda),
+                         ARBOR_FIELD(d.lm, max_lambda), ARBOR_FIELD(d.lm, degenerate_eigenvalue)});
   return out;
 }
 #undef ARBOR_FIELD
@@ -118,6 +135,9 @@ struct ReadValue {
   void operator()(const detail::ValueParser& parser, RobustKernel* target, const YAML::Node& node) const {
     *target = frontend::robust_kernel_from_string(parser.choice(node, kernel_names()));
   }
+  void operator()(const detail::ValueParser& parser, FrontendKind* target, const YAML::Node& node) const {
+    *target = frontend::frontend_kind_from_string(parser.choice(node, {"lego", "dense"}));
+  }
 };
 
 struct ValueText {
@@ -126,6 +146,7 @@ struct ValueText {
     return detail::value_text(*v);
   }
   std::string operator()(const RobustKernel* v) const { return to_string(*v); }
+  std::string operator()(const FrontendKind* v) const { return to_string(*v); }
 };
 
 /// The `sensor` value: a preset name, a sensor file relative to the config file, or a map.
@@ -195,14 +216,18 @@ void validate(const LidarFrontendConfig& c, const Fields& fields, const detail::
       {"mapping.lm", [&] { c.mapping.lm.validate(); }},
       {"mapping.local_map", [&] { c.mapping.local_map.validate(); }},
       {"mapping", [&] { c.mapping.validate(); }},
+      {"dense.map", [&] { c.dense.map.validate(); }},
+      {"dense.lm", [&] { c.dense.lm.validate(); }},
+      {"dense", [&] { c.dense.validate(); }},
       {"", [&] { c.validate(); }}};
   for (const auto& [section, check] : stages) {
     try {
       check();
     } catch (const std::invalid_argument& e) {
       std::vector<std::string> names;
+      // (Not the key `frontend`: the top-level messages start "frontend.<field>: ...".)
       for (const FrontendField& f : fields)
-        if (f.section == section) names.push_back(f.name);
+        if (f.section == section && f.name != std::string("frontend")) names.push_back(f.name);
       std::string message = e.what();
       const std::size_t colon = message.find(": ");
       if (colon != std::string::npos && message.find(' ') > colon) message = message.substr(colon + 2);

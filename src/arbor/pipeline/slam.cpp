@@ -15,7 +15,7 @@ namespace arbor::pipeline {
 
 namespace {
 
-constexpr double kMapTile_m = 64.0;  ///< side of the tiles the map is built in (Slam::map_tiles)
+constexpr double kMapTile_m = 32.0;  ///< side of the tiles the map is built in (Slam::map_tiles)
 
 double ms_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -63,7 +63,7 @@ class Slam {
   /// The keyframe clouds merged at the optimised poses, voxel-downsampled to map_leaf_m (the
   /// keyframes applied so far).
   PointCloud map() const;
-  /// The same map a tile at a time (64 m squares, in row order; their concatenation is map()), so
+  /// The same map a tile at a time (32 m squares, in row order; their concatenation is map()), so
   /// that it can be written as it is built without ever being held whole. The tile passed to
   /// `visit` is valid during the call.
   void map_tiles(const std::function<void(const PointCloud& tile)>& visit) const;

@@ -1,0 +1,236 @@
+#include "arbor/frontend/dense_odometry.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <stdexcept>
+#include <utility>
+
+#include "arbor/core/se3.hpp"
+#include "arbor/frontend/correspondences.hpp"
+
+namespace arbor::frontend {
+
+namespace {
+
+void require(bool ok, const char* field, const char* why) {
+  if (!ok) throw std::invalid_argument(std::string("dense.") + field + ": " + why);
+}
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+struct DenseMatch {
+  Eigen::Vector3d source;  ///< in world axes about the sensor (see rotated_source)
+  const VoxelShape* voxel = nullptr;
+};
+
+// The scan's source points with the prediction's rotation applied: the problem then solves a
+// small rotation about the sensor plus the world position (as the LeGO mapping stage does).
+std::vector<Eigen::Vector3d> rotated_source(const std::vector<Eigen::Vector3f>& points,
+                                            const std::vector<std::size_t>& keep, const Eigen::Matrix3d& R) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(keep.size());
+  for (const std::size_t i : keep) out.push_back(R * points[i].cast<double>());
+  return out;
+}
+
+// Point-to-distribution least squares over the voxel map: r = T p - mean, whitened by the voxel's
+// information, a Tukey weight on its norm (a point-to-plane distance, in metres).
+class DenseAlignmentProblem : public LeastSquaresProblem {
+ public:
+  DenseAlignmentProblem(const std::vector<Eigen::Vector3d>& source, const GaussianVoxelMap& map,
+                        double gate_m, double kernel_m)
+      : source_(source), map_(map), gate_m_(gate_m) {
+    loss_.kernel = RobustKernel::Bisquare;
+    loss_.scale_m = kernel_m;
+  }
+  int dim() const override { return 6; }
+
+  int associate(const Eigen::VectorXd& x) override {
+    const Eigen::Isometry3d T = pose_from_params(x);
+    found_.assign(source_.size(), nullptr);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, source_.size(), 256), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i)
+        found_[i] = map_.nearest(T * source_[i], gate_m_);
+    });
+    matches_.clear();
+    for (std::size_t i = 0; i < source_.size(); ++i)
+      if (found_[i]) matches_.push_back({source_[i], found_[i]});
+    return static_cast<int>(matches_.size());
+  }
+
+  double evaluate(const Eigen::VectorXd& x, NormalEquations* ne) const override {
+    const PoseJacobian pose(x);
+    constexpr std::size_t kBlock = 512;  // fixed blocks summed in order: the same sums on any thread count
+    const std::size_t blocks = (matches_.size() + kBlock - 1) / kBlock;
+    std::vector<PoseNormalSum> parts(blocks);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1), [&](const auto& range) {
+      for (std::size_t b = range.begin(); b != range.end(); ++b) {
+        PoseNormalSum& part = parts[b];
+        const std::size_t end = std::min(matches_.size(), (b + 1) * kBlock);
+        for (std::size_t i = b * kBlock; i < end; ++i) {
+          const DenseMatch& m = matches_[i];
+          const Eigen::Vector3d r = pose.transform(m.source) - m.voxel->mean;
+          const Eigen::Vector3d Wr = m.voxel->information * r;
+          const double d = std::sqrt(std::max(0.0, r.dot(Wr)));
+          part.cost += loss_.cost(d);
+          if (!ne) continue;
+          const double w = loss_.weight(d);
+          if (!(w > 0.0)) continue;
+          const Eigen::Matrix<double, 3, 6> J = pose.jacobian(m.source);
+          part.H.noalias() += w * J.transpose() * m.voxel->information * J;
+          part.g.noalias() += w * J.transpose() * Wr;
+          ++part.residuals;
+        }
+      }
+    });
+    PoseNormalSum total;
+    for (const PoseNormalSum& p : parts) total += p;
+    if (ne) {
+      ne->reset(6);
+      ne->H = total.H;
+      ne->g = total.g;
+      ne->cost = total.cost;
+      ne->residuals = total.residuals;
+    }
+    return total.cost;
+  }
+
+ private:
+  const std::vector<Eigen::Vector3d>& source_;
+  const GaussianVoxelMap& map_;
+  double gate_m_;
+  RobustLoss loss_;
+  std::vector<const VoxelShape*> found_;
+  std::vector<DenseMatch> matches_;
+};
+
+}  // namespace
+
+LmConfig DenseConfig::dense_lm_defaults() {
+  LmConfig lm;
+  lm.max_iterations = 30;
+  lm.reassociate_every = 1;  // a lookup is a few hash probes: re-search at every step, as ICP does
+  lm.min_residuals = 10;
+  return lm;
+}
+
+GaussianVoxelMapConfig DenseConfig::dense_map_defaults() {
+  GaussianVoxelMapConfig m;
+  m.voxel_m = 0.5;
+  return m;
+}
+
+void DenseConfig::validate() const {
+  map.validate();
+  lm.validate();
+  require(positive(source_leaf_m), "source_leaf_m", "must be finite and > 0");
+  require(positive(map_leaf_m) && 3.0 * map_leaf_m <= map.voxel_m, "map_leaf_m",
+          "must be finite, > 0 and at most a third of map.voxel_m (a voxel on a surface must be able to take "
+          "min_points points)");
+  require(positive(initial_threshold_m), "initial_threshold_m", "must be finite and > 0");
+  require(positive(min_threshold_m), "min_threshold_m", "must be finite and > 0");
+  require(std::isfinite(min_motion_m) && min_motion_m >= 0.0, "min_motion_m", "must be finite and >= 0");
+  require(positive(kernel_per_threshold), "kernel_per_threshold", "must be finite and > 0");
+  require(min_correspondences >= 6, "min_correspondences", "must be >= 6");
+  require(positive(step_tolerance_rad), "step_tolerance_rad", "must be finite and > 0");
+  require(positive(step_tolerance_m), "step_tolerance_m", "must be finite and > 0");
+}
+
+DenseOdometry::DenseOdometry(const DenseConfig& config, double min_range_m, double max_range_m)
+    : config_(config), min_range_m_(min_range_m), max_range_m_(max_range_m), map_(config.map) {
+  config_.validate();
+  if (!(std::isfinite(min_range_m) && min_range_m >= 0.0 && std::isfinite(max_range_m) &&
+        max_range_m > min_range_m))
+    throw std::invalid_argument("DenseOdometry: the range must be finite with 0 <= min < max");
+  source_grid_ = std::make_unique<VoxelGrid>(config_.source_leaf_m);
+  map_grid_ = std::make_unique<VoxelGrid>(config_.map_leaf_m);
+}
+DenseOdometry::~DenseOdometry() = default;
+DenseOdometry::DenseOdometry(DenseOdometry&&) noexcept = default;
+DenseOdometry& DenseOdometry::operator=(DenseOdometry&&) noexcept = default;
+
+double DenseOdometry::threshold_m() const {
+  if (deviations_ == 0) return config_.initial_threshold_m;
+  return std::max(config_.min_threshold_m, 3.0 * std::sqrt(deviation_sq_sum_ / deviations_));
+}
+
+void DenseOdometry::update_threshold(const Eigen::Isometry3d& predicted,
+                                     const Eigen::Isometry3d& registered) {
+  // KISS-ICP: how far a point at the far end of the range would have been misplaced by trusting the
+  // prediction, over the scans that moved.
+  const Eigen::Isometry3d deviation = predicted.inverse() * registered;
+  const double theta = rotation_angle_rad(deviation.linear());
+  const double error = 2.0 * max_range_m_ * std::sin(theta / 2.0) + deviation.translation().norm();
+  deviation_sq_sum_ += error * error;
+  ++deviations_;
+}
+
+void DenseOdometry::add_to_map(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T) {
+  std::vector<Eigen::Vector3d> world;
+  const std::vector<std::size_t>& keep = map_grid_->representatives(points);
+  world.reserve(keep.size());
+  for (const std::size_t i : keep) world.push_back(T * points[i].cast<double>());
+  map_.add(world);
+  // Dropping far voxels walks the whole map: every 10 scans is plenty at any speed a robot drives.
+  if (scans_ % 10 == 0) map_.remove_far(T.translation());
+}
+
+DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry3d& predicted) {
+  if (!predicted.matrix().allFinite()) throw std::invalid_argument("DenseOdometry: non-finite prediction");
+  const double lo2 = min_range_m_ * min_range_m_, hi2 = max_range_m_ * max_range_m_;
+  in_range_.clear();
+  for (const Eigen::Vector3f& p : scan.points) {
+    const double r2 = p.cast<double>().squaredNorm();
+    if (p.allFinite() && r2 >= lo2 && r2 <= hi2) in_range_.push_back(p);
+  }
+  DenseResult r;
+  r.T_world_lidar = predicted;
+  r.threshold_m = threshold_m();
+  ++scans_;
+  if (in_range_.empty()) {
+    r.warning = "dense: no point within range, kept the prediction";
+    return r;
+  }
+  if (map_.empty()) {
+    add_to_map(in_range_, predicted);
+    r.registered = true;
+    r.converged = true;
+    return r;
+  }
+  const Eigen::Matrix3d R_pred = predicted.linear();
+  const std::vector<Eigen::Vector3d> source =
+      rotated_source(in_range_, source_grid_->representatives(in_range_), R_pred);
+  r.source_points = static_cast<int>(source.size());
+  Vector6d x0 = Vector6d::Zero();
+  x0.tail<3>() = predicted.translation();
+  DenseAlignmentProblem problem(source, map_, r.threshold_m, config_.kernel_per_threshold * r.threshold_m);
+  Eigen::VectorXd x = x0;
+  const LmResult lm = solve_lm(
+      problem, x, pose_step_tolerance(config_.step_tolerance_rad, config_.step_tolerance_m), config_.lm);
+  r.iterations = lm.iterations;
+  r.correspondences = lm.residuals;
+  r.degenerate = lm.degenerate;
+  if (lm.residuals < config_.min_correspondences || !x.allFinite()) {
+    r.warning = "dense: " + std::to_string(lm.residuals) + " correspondences (" + lm.stop_reason +
+                "), kept the prediction";
+    add_to_map(in_range_, predicted);
+    return r;
+  }
+  const Eigen::Isometry3d delta = pose_from_params(x);
+  r.T_world_lidar.linear() = orthonormalise(delta.linear() * R_pred);
+  r.T_world_lidar.translation() = delta.translation();
+  r.registered = true;
+  r.converged = lm.converged;
+  if (r.degenerate) r.warning = "dense: degenerate geometry, weak directions kept at the prediction";
+  if ((r.T_world_lidar.translation() - last_translation_).norm() >= config_.min_motion_m)
+    update_threshold(predicted, r.T_world_lidar);
+  last_translation_ = r.T_world_lidar.translation();
+  add_to_map(in_range_, r.T_world_lidar);
+  return r;
+}
+
+}  // namespace arbor::frontend

@@ -1,0 +1,90 @@
+#pragma once
+// The dense front end (`frontend: dense`): every scan registered against a local map of raw points,
+// with no range image, ring or beam table, so that it runs on any LiDAR (spinning, solid-state,
+// merged clouds). A scan is thinned to one point per source voxel and registered to the map's voxel
+// Gaussians (gaussian_voxel_map.hpp) by generalised-ICP-style point-to-distribution least squares:
+// each point is pulled onto the nearest voxel's surface (in-plane pull 1e-3 of the normal one), a
+// Tukey kernel on that distance, and correspondences gated by a threshold that adapts to how far
+// the motion model has been wrong so far (KISS-ICP's adaptive threshold: 3 sigma of the deviation
+// between the constant-velocity prediction and the registered pose, Vizzo et al. 2023). Directions
+// the scan does not constrain (a long row, a corridor) are detected from the normal equations and
+// kept at the prediction (Zhang et al. 2016). The registered scan's points then join the map.
+#include <Eigen/Geometry>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "arbor/core/point_cloud.hpp"
+#include "arbor/core/voxel_grid.hpp"
+#include "arbor/frontend/gaussian_voxel_map.hpp"
+#include "arbor/frontend/lm_solver.hpp"
+
+namespace arbor::frontend {
+
+struct DenseConfig {
+  GaussianVoxelMapConfig map = dense_map_defaults();  ///< 0.5 m voxels of at most 20 points, within 100 m
+  double source_leaf_m = 0.5;         ///< the scan is registered with one point per voxel of this, m
+  double map_leaf_m = 0.15;           ///< and joins the map with one point per voxel of this, m
+  double initial_threshold_m = 2.0;   ///< correspondence gate until the motion model has been measured, m
+  double min_threshold_m = 0.1;       ///< the gate never closes below this, m
+  double min_motion_m = 0.1;          ///< scans that moved less do not update the threshold, m
+  double kernel_per_threshold = 1.0;  ///< Tukey scale, as a fraction of the gate
+  int min_correspondences = 50;       ///< fewer, and the scan keeps the prediction (with a warning)
+  double step_tolerance_rad = 1e-5;
+  double step_tolerance_m = 1e-4;
+  LmConfig lm = dense_lm_defaults();
+  static LmConfig dense_lm_defaults();  ///< 30 iterations, correspondences re-searched every one
+  /// 0.5 m voxels: on the first ten scans of KITTI 00, 05 and 07, 1 m voxels (KISS-ICP's size for
+  /// this range) gave a median per-scan error of 9-13 mm and 0.6-1.0 % end drift, 0.5 m 6-8 mm and
+  /// 0.8-0.9 % (the smaller voxels mix fewer surfaces: a corner voxel's plane is no surface's).
+  static GaussianVoxelMapConfig dense_map_defaults();
+  void validate() const;  ///< throws std::invalid_argument("dense.<field>: ...")
+};
+
+struct DenseResult {
+  Eigen::Isometry3d T_world_lidar = Eigen::Isometry3d::Identity();
+  bool registered = false;  ///< false: the prediction was kept (see warning)
+  bool converged = false;
+  bool degenerate = false;  ///< some direction was unconstrained and kept at the prediction
+  int iterations = 0;
+  int correspondences = 0;
+  int source_points = 0;
+  double threshold_m = 0.0;  ///< the correspondence gate used
+  std::string warning;
+};
+
+class DenseOdometry {
+ public:
+  /// Points nearer than min_range_m or farther than max_range_m are dropped (the sensor's range;
+  /// max_range_m is also the lever of the adaptive threshold).
+  explicit DenseOdometry(const DenseConfig& config = {}, double min_range_m = 0.5,
+                         double max_range_m = 100.0);
+  ~DenseOdometry();
+  DenseOdometry(DenseOdometry&&) noexcept;
+  DenseOdometry& operator=(DenseOdometry&&) noexcept;
+  const DenseConfig& config() const { return config_; }
+
+  /// Registers `scan` (LiDAR frame, deskewed) from the predicted pose, then adds it to the map at
+  /// the registered pose. The first scan is taken at the prediction. Throws std::invalid_argument for
+  /// a non-finite prediction.
+  DenseResult process(const PointCloud& scan, const Eigen::Isometry3d& predicted);
+  const GaussianVoxelMap& map() const { return map_; }
+  double threshold_m() const;  ///< the gate the next scan will use
+
+ private:
+  void update_threshold(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& registered);
+  void add_to_map(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T);
+
+  DenseConfig config_;
+  double min_range_m_, max_range_m_;
+  GaussianVoxelMap map_;
+  std::unique_ptr<VoxelGrid> source_grid_, map_grid_;
+  std::vector<Eigen::Vector3f> in_range_;
+  double deviation_sq_sum_ = 0.0;  ///< sum of the squared model deviations, m^2
+  int deviations_ = 0;
+  Eigen::Vector3d last_translation_ = Eigen::Vector3d::Zero();
+  std::size_t scans_ = 0;
+};
+
+}  // namespace arbor::frontend
