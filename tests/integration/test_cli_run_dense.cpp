@@ -17,12 +17,14 @@ namespace fs = std::filesystem;
 TEST(CliRunDense, ALidarWithNoBeamTableRunsEndToEnd) {
   const auto dir = test::scratch_dir("cli_run_dense");
   const std::string bag = (test::data_dir() / "rosbag" / "luminar_pointcloud2.bag").string();
-  const auto lego = test::run_command(test::arbor_binary() + " run " + bag + " --out " + (dir / "lego").string());
+  const auto lego =
+      test::run_command(test::arbor_binary() + " run " + bag + " --out " + (dir / "lego").string());
   EXPECT_EQ(lego.exit_code, 2);  // every cloud is "another sensor's" for the LeGO front end
   EXPECT_NE(lego.err.find("no usable scan"), std::string::npos) << lego.err;
 
   const auto out = dir / "dense";
-  const auto r = test::run_command(test::arbor_binary() + " run " + bag + " --frontend dense --out " + out.string());
+  const auto r =
+      test::run_command(test::arbor_binary() + " run " + bag + " --frontend dense --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const Trajectory t = io::read_tum_trajectory(out / "trajectory_tum.txt");
   ASSERT_EQ(t.size(), 5u);
