@@ -5,14 +5,6 @@
 
 namespace arbor {
 
-std::size_t VoxelCentroidMap::KeyHash::operator()(const VoxelIndex& v) const {
-  const auto ux = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.x));
-  const auto uy = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.y));
-  const auto uz = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.z));
-  const std::uint64_t h = (ux * 73856093ULL) ^ (uy * 19349663ULL) ^ (uz * 83492791ULL);
-  return static_cast<std::size_t>(h * 0x9E3779B97F4A7C15ULL);
-}
-
 VoxelCentroidMap::VoxelCentroidMap(double leaf_m) : leaf_m_(leaf_m) {
   if (!(leaf_m > 0.0) || !std::isfinite(leaf_m))
     throw std::invalid_argument("VoxelCentroidMap: leaf_m must be positive and finite");

@@ -36,13 +36,10 @@ class VoxelCentroidMap {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::uint32_t count = 0;
   };
-  struct KeyHash {
-    std::size_t operator()(const VoxelIndex& v) const;
-  };
   std::vector<VoxelIndex> indices_of(const std::vector<Eigen::Vector3f>& points) const;
 
   double leaf_m_;
-  std::unordered_map<VoxelIndex, std::uint32_t, KeyHash> slot_of_;
+  std::unordered_map<VoxelIndex, std::uint32_t, VoxelIndexHash> slot_of_;
   std::vector<Cell> cells_;
   std::vector<std::uint32_t> free_;
   std::size_t occupied_ = 0;

@@ -20,6 +20,18 @@ struct VoxelIndex {
   bool operator!=(const VoxelIndex& o) const { return !(*this == o); }
 };
 
+/// A hash of a voxel for unordered containers keyed by VoxelIndex: Teschner et al.'s spatial hash,
+/// then Fibonacci hashing to spread it over all the bits.
+struct VoxelIndexHash {
+  std::size_t operator()(const VoxelIndex& v) const {
+    const auto ux = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.x));
+    const auto uy = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.y));
+    const auto uz = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.z));
+    const std::uint64_t h = (ux * 73856093ULL) ^ (uy * 19349663ULL) ^ (uz * 83492791ULL);
+    return static_cast<std::size_t>(h * 0x9E3779B97F4A7C15ULL);
+  }
+};
+
 /// The voxel holding p. Throws std::invalid_argument when p is not finite, leaf_m is not positive
 /// and finite, or p / leaf_m leaves the int32 range.
 VoxelIndex voxel_index(const Eigen::Vector3f& p, double leaf_m);

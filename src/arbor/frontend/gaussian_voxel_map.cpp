@@ -26,14 +26,6 @@ void GaussianVoxelMapConfig::validate() const {
   require(std::isfinite(radius_m) && radius_m > voxel_m, "radius_m", "must be finite and > voxel_m");
 }
 
-std::size_t GaussianVoxelMap::KeyHash::operator()(const VoxelIndex& v) const {
-  const auto ux = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.x));
-  const auto uy = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.y));
-  const auto uz = static_cast<std::uint64_t>(static_cast<std::uint32_t>(v.z));
-  return static_cast<std::size_t>(
-      ((ux * 73856093ULL) ^ (uy * 19349663ULL) ^ (uz * 83492791ULL)) * 0x9E3779B97F4A7C15ULL >> 16);
-}
-
 GaussianVoxelMap::GaussianVoxelMap(const GaussianVoxelMapConfig& config)
     : config_(config), inv_voxel_(1.0 / config.voxel_m) {
   config_.validate();

@@ -65,16 +65,13 @@ class GaussianVoxelMap {
     std::uint64_t epoch = 0;  ///< the last add() that gave it a point
     VoxelShape shape;
   };
-  struct KeyHash {
-    std::size_t operator()(const VoxelIndex& v) const;
-  };
   bool index_of(const Eigen::Vector3d& p, VoxelIndex& v) const;
   void refresh(Voxel& voxel) const;
 
   GaussianVoxelMapConfig config_;
   double inv_voxel_;
   std::uint64_t epoch_ = 0;
-  std::unordered_map<VoxelIndex, Voxel, KeyHash> voxels_;
+  std::unordered_map<VoxelIndex, Voxel, VoxelIndexHash> voxels_;
 };
 
 }  // namespace arbor::frontend

@@ -230,9 +230,8 @@ FrontendResult LidarFrontend::process_dense(const PointCloud& scan) {
   out.mapping_correspondences = d.correspondences;
   out.surf_features = static_cast<std::size_t>(d.source_points);
   // Keyframes by the mapping stage's rule: moved or turned enough since the last one.
-  const Eigen::Isometry3d since = last_keyframe_.inverse() * d.T_world_lidar;
-  out.is_keyframe = scans_ == 0 || since.translation().norm() > config_.mapping.keyframe_distance_m ||
-                    rotation_angle_rad(since.linear()) > config_.mapping.keyframe_angle_rad;
+  out.is_keyframe =
+      scans_ == 0 || config_.mapping.is_keyframe_step(last_keyframe_.inverse() * d.T_world_lidar);
   if (out.is_keyframe) last_keyframe_ = d.T_world_lidar;
   advance(out.T_world_lidar, scan.stamp_s, dt_s, out);
   return out;

@@ -108,11 +108,13 @@ void ScanToMapMapping::reset() {
   last_keyframe_ = Eigen::Isometry3d::Identity();
 }
 
+bool MappingConfig::is_keyframe_step(const Eigen::Isometry3d& since_last) const {
+  return since_last.translation().norm() > keyframe_distance_m ||
+         rotation_angle_rad(since_last.linear()) > keyframe_angle_rad;
+}
+
 bool ScanToMapMapping::is_new_keyframe(const Eigen::Isometry3d& T) const {
-  if (!has_keyframe_) return true;
-  const Eigen::Isometry3d delta = last_keyframe_.inverse() * T;
-  return delta.translation().norm() > config_.keyframe_distance_m ||
-         rotation_angle_rad(delta.linear()) > config_.keyframe_angle_rad;
+  return !has_keyframe_ || config_.is_keyframe_step(last_keyframe_.inverse() * T);
 }
 
 void ScanToMapMapping::add_keyframe(const Eigen::Isometry3d& T) {

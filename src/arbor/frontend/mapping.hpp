@@ -50,6 +50,9 @@ struct MappingConfig {
   double keyframe_angle_rad = 0.2;   ///< see the header comment (LeGO-LOAM: none)
   LocalMapConfig local_map;
   void validate() const;  ///< throws std::invalid_argument("mapping.<field>: ...")
+  /// The keyframe rule: `since_last` (the pose relative to the last keyframe) moved more than
+  /// keyframe_distance_m or turned more than keyframe_angle_rad. The dense front end keeps it too.
+  bool is_keyframe_step(const Eigen::Isometry3d& since_last) const;
 };
 
 struct MappingResult {
