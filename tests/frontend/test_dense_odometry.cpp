@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "arbor/core/se3.hpp"
@@ -74,6 +76,63 @@ TEST(GaussianVoxelMap, AVoxelOnAPlaneHasThePlaneAsItsShape) {
   // Beyond the distance asked, or in a voxel far away, there is nothing.
   EXPECT_EQ(map.nearest({0.5, 0.5, 2.5}, 0.5), nullptr);
   EXPECT_EQ(map.nearest({5.5, 0.5, 0.5}, 10.0), nullptr);
+}
+
+// The flat table through growth, dropping and re-growth, and the cached lookup of registration:
+// every query answers as a brute-force search over the voxels does, cache or none.
+TEST(GaussianVoxelMap, CachedLookupsAgreeWithABruteForceSearch) {
+  af::GaussianVoxelMapConfig config;
+  config.voxel_m = 0.5;
+  config.min_points = 3;
+  config.radius_m = 6.0;
+  af::GaussianVoxelMap map(config);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-8.0, 8.0);
+  for (int round = 0; round < 3; ++round) {
+    std::vector<Eigen::Vector3d> points;
+    for (int i = 0; i < 20000; ++i) points.push_back({u(rng), u(rng), 0.1 * u(rng)});
+    map.add(points);
+    if (round == 1) map.remove_far(Eigen::Vector3d(1.0, 0.0, 0.0));
+  }
+  ASSERT_GT(map.size(), 1000u);
+  // The usable voxels' means, by walking every index the points could have reached.
+  std::vector<std::pair<arbor::VoxelIndex, const af::VoxelShape*>> all;
+  for (int x = -17; x <= 17; ++x)
+    for (int y = -17; y <= 17; ++y)
+      for (int z = -3; z <= 2; ++z) {
+        af::VoxelCandidates c;
+        const arbor::VoxelIndex key{x, y, z};
+        map.gather(key, c);
+        arbor::VoxelIndex holder;  // a voxel's mean lies inside it: the first candidate is key's own
+        if (c.count > 0 && map.index_of(c.shapes[0]->mean, holder) && holder == key)
+          all.push_back({key, c.shapes[0]});
+      }
+  std::vector<af::VoxelCandidates> caches(200);
+  std::size_t found = 0;
+  for (int step = 0; step < 20; ++step)
+    for (std::size_t i = 0; i < caches.size(); ++i) {
+      const Eigen::Vector3d q(0.5 * u(rng) + 0.01 * step, 0.5 * u(rng), 0.02 * u(rng));
+      const af::VoxelShape* cached = map.nearest(q, 0.4, caches[i]);
+      EXPECT_EQ(cached, map.nearest(q, 0.4));
+      arbor::VoxelIndex c;
+      ASSERT_TRUE(map.index_of(q, c));
+      const af::VoxelShape* brute = nullptr;
+      double best = 0.4 * 0.4;
+      for (const auto& [key, shape] : all) {
+        const int manhattan = std::abs(key.x - c.x) + std::abs(key.y - c.y) + std::abs(key.z - c.z);
+        const double d2 = (shape->mean - q).squaredNorm();
+        if (manhattan <= 1 && (d2 < best || (!brute && d2 <= best))) {
+          best = d2;
+          brute = shape;
+        }
+      }
+      if (brute)
+        EXPECT_EQ(cached->mean, brute->mean) << "query " << q.transpose();
+      else
+        EXPECT_EQ(cached, nullptr);
+      found += cached != nullptr;
+    }
+  EXPECT_GT(found, 1000u);
 }
 
 TEST(GaussianVoxelMap, VoxelsStopAtTheirCapAndFarOnesAreDropped) {

@@ -22,9 +22,12 @@ void require(bool ok, const char* field, const char* why) {
 
 bool positive(double v) { return std::isfinite(v) && v > 0.0; }
 
+// A correspondence with its voxel's mean and information copied in: evaluate() runs two or three
+// times per association and then streams through one array instead of chasing voxels.
 struct DenseMatch {
   Eigen::Vector3d source;  ///< in world axes about the sensor (see rotated_source)
-  const VoxelShape* voxel = nullptr;
+  Eigen::Vector3d mean;
+  Eigen::Matrix3d information;
 };
 
 // The scan's source points with the prediction's rotation applied: the problem then solves a
@@ -43,7 +46,7 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
  public:
   DenseAlignmentProblem(const std::vector<Eigen::Vector3d>& source, const GaussianVoxelMap& map,
                         double gate_m, double kernel_m)
-      : source_(source), map_(map), gate_m_(gate_m) {
+      : source_(source), map_(map), gate_m_(gate_m), candidates_(source.size()) {
     loss_.kernel = RobustKernel::Bisquare;
     loss_.scale_m = kernel_m;
   }
@@ -54,11 +57,11 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
     found_.assign(source_.size(), nullptr);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, source_.size(), 256), [&](const auto& range) {
       for (std::size_t i = range.begin(); i != range.end(); ++i)
-        found_[i] = map_.nearest(T * source_[i], gate_m_);
+        found_[i] = map_.nearest(T * source_[i], gate_m_, candidates_[i]);
     });
     matches_.clear();
     for (std::size_t i = 0; i < source_.size(); ++i)
-      if (found_[i]) matches_.push_back({source_[i], found_[i]});
+      if (found_[i]) matches_.push_back({source_[i], found_[i]->mean, found_[i]->information});
     return static_cast<int>(matches_.size());
   }
 
@@ -73,22 +76,30 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
         const std::size_t end = std::min(matches_.size(), (b + 1) * kBlock);
         for (std::size_t i = b * kBlock; i < end; ++i) {
           const DenseMatch& m = matches_[i];
-          const Eigen::Vector3d r = pose.transform(m.source) - m.voxel->mean;
-          const Eigen::Vector3d Wr = m.voxel->information * r;
+          const Eigen::Vector3d r = pose.transform(m.source) - m.mean;
+          const Eigen::Vector3d Wr = m.information * r;
           const double d = std::sqrt(std::max(0.0, r.dot(Wr)));
           part.cost += loss_.cost(d);
           if (!ne) continue;
           const double w = loss_.weight(d);
           if (!(w > 0.0)) continue;
-          const Eigen::Matrix<double, 3, 6> J = pose.jacobian(m.source);
-          part.H.noalias() += w * J.transpose() * m.voxel->information * J;
-          part.g.noalias() += w * J.transpose() * Wr;
+          // J = [Jr | I]: the blocks of J^T W J and J^T W r without multiplying by the identity (the
+          // lower-left block is the upper-right's transpose, filled once at the end).
+          const Eigen::Matrix3d Jr = pose.jacobian(m.source).leftCols<3>();
+          const Eigen::Matrix3d& W = m.information;
+          const Eigen::Matrix3d WJr = W * Jr;
+          part.H.topLeftCorner<3, 3>().noalias() += w * (Jr.transpose() * WJr);
+          part.H.topRightCorner<3, 3>().noalias() += w * WJr.transpose();
+          part.H.bottomRightCorner<3, 3>().noalias() += w * W;
+          part.g.head<3>().noalias() += w * (Jr.transpose() * Wr);
+          part.g.tail<3>().noalias() += w * Wr;
           ++part.residuals;
         }
       }
     });
     PoseNormalSum total;
     for (const PoseNormalSum& p : parts) total += p;
+    total.H.bottomLeftCorner<3, 3>() = total.H.topRightCorner<3, 3>().transpose();
     if (ne) {
       ne->reset(6);
       ne->H = total.H;
@@ -104,6 +115,7 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
   const GaussianVoxelMap& map_;
   double gate_m_;
   RobustLoss loss_;
+  std::vector<VoxelCandidates> candidates_;  ///< per source point, valid while the map is not changed
   std::vector<const VoxelShape*> found_;
   std::vector<DenseMatch> matches_;
 };

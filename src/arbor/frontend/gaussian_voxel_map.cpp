@@ -2,8 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -41,7 +41,46 @@ bool GaussianVoxelMap::index_of(const Eigen::Vector3d& p, VoxelIndex& v) const {
   return true;
 }
 
-void GaussianVoxelMap::refresh(Voxel& voxel) const {
+std::int32_t GaussianVoxelMap::find(const VoxelIndex& key) const {
+  if (table_.empty()) return -1;
+  const std::size_t mask = table_.size() - 1;
+  for (std::size_t i = VoxelIndexHash{}(key)&mask;; i = (i + 1) & mask) {
+    const Slot& slot = table_[i];
+    if (slot.index < 0) return -1;
+    if (slot.key == key) return slot.index;
+  }
+}
+
+std::int32_t GaussianVoxelMap::find_or_insert(const VoxelIndex& key) {
+  if (2 * (moments_.size() + 1) > table_.size())
+    rebuild_table(std::max<std::size_t>(1024, 2 * table_.size()));
+  const std::size_t mask = table_.size() - 1;
+  for (std::size_t i = VoxelIndexHash{}(key)&mask;; i = (i + 1) & mask) {
+    Slot& slot = table_[i];
+    if (slot.index >= 0) {
+      if (slot.key == key) return slot.index;
+      continue;
+    }
+    slot.key = key;
+    slot.index = static_cast<std::int32_t>(moments_.size());
+    moments_.emplace_back().key = key;
+    shapes_.emplace_back();
+    return slot.index;
+  }
+}
+
+void GaussianVoxelMap::rebuild_table(std::size_t capacity) {
+  table_.assign(capacity, Slot{});
+  const std::size_t mask = capacity - 1;
+  for (std::size_t v = 0; v < moments_.size(); ++v) {
+    std::size_t i = VoxelIndexHash{}(moments_[v].key) & mask;
+    while (table_[i].index >= 0) i = (i + 1) & mask;
+    table_[i] = Slot{moments_[v].key, static_cast<std::int32_t>(v)};
+  }
+}
+
+void GaussianVoxelMap::refresh(std::size_t index) {
+  Moments& voxel = moments_[index];
   voxel.usable = voxel.count >= static_cast<std::uint32_t>(config_.min_points);
   if (!voxel.usable) return;
   const double n = static_cast<double>(voxel.count);
@@ -50,70 +89,101 @@ void GaussianVoxelMap::refresh(Voxel& voxel) const {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
   eig.computeDirect(covariance);
   const Eigen::Matrix3d& V = eig.eigenvectors();  // columns, eigenvalues ascending
-  voxel.shape.mean = mean;
-  voxel.shape.normal = V.col(0);
-  voxel.shape.information = V * Eigen::Vector3d(1.0, kPlaneEigen, kPlaneEigen).asDiagonal() * V.transpose();
+  VoxelShape& shape = shapes_[index];
+  shape.mean = mean;
+  shape.normal = V.col(0);
+  shape.information = V * Eigen::Vector3d(1.0, kPlaneEigen, kPlaneEigen).asDiagonal() * V.transpose();
 }
 
 void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points) {
   ++epoch_;
-  std::vector<Voxel*> touched;  // pointers into an unordered_map survive later insertions
+  std::vector<std::int32_t> touched;
   touched.reserve(points.size() / 4);
   const auto cap = static_cast<std::uint32_t>(config_.max_points);
   for (const Eigen::Vector3d& p : points) {
     VoxelIndex v;
     if (!index_of(p, v)) continue;
-    Voxel& voxel = voxels_[v];
+    const std::int32_t index = find_or_insert(v);
+    Moments& voxel = moments_[static_cast<std::size_t>(index)];
     if (voxel.count >= cap) continue;
     if (voxel.epoch != epoch_) {
       voxel.epoch = epoch_;
-      touched.push_back(&voxel);
+      touched.push_back(index);
     }
     ++voxel.count;
     voxel.sum += p;
     voxel.outer.noalias() += p * p.transpose();
   }
-  for (Voxel* voxel : touched) refresh(*voxel);
+  for (const std::int32_t index : touched) refresh(static_cast<std::size_t>(index));
 }
 
 void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre) {
   const double r2 = config_.radius_m * config_.radius_m;
-  for (auto it = voxels_.begin(); it != voxels_.end();) {
+  std::size_t kept = 0;
+  for (std::size_t v = 0; v < moments_.size(); ++v) {
+    const VoxelIndex& k = moments_[v].key;
     const Eigen::Vector3d c =
-        (Eigen::Vector3d(it->first.x, it->first.y, it->first.z) + Eigen::Vector3d::Constant(0.5)) *
-        config_.voxel_m;
-    if ((c - centre).squaredNorm() > r2)
-      it = voxels_.erase(it);
-    else
-      ++it;
+        (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * config_.voxel_m;
+    if ((c - centre).squaredNorm() > r2) continue;
+    if (kept != v) {
+      moments_[kept] = moments_[v];
+      shapes_[kept] = shapes_[v];
+    }
+    ++kept;
   }
+  if (kept == moments_.size()) return;
+  moments_.resize(kept);
+  shapes_.resize(kept);
+  std::size_t capacity = 1024;
+  while (capacity < 2 * kept) capacity *= 2;
+  rebuild_table(capacity);
 }
 
-void GaussianVoxelMap::clear() { voxels_.clear(); }
+void GaussianVoxelMap::clear() {
+  moments_.clear();
+  shapes_.clear();
+  table_.clear();
+}
 
 std::size_t GaussianVoxelMap::usable() const {
   std::size_t n = 0;
-  for (const auto& [key, voxel] : voxels_) n += voxel.usable;
+  for (const Moments& voxel : moments_) n += voxel.usable;
   return n;
 }
 
-const VoxelShape* GaussianVoxelMap::nearest(const Eigen::Vector3d& q, double max_distance_m) const {
-  VoxelIndex c;
-  if (!index_of(q, c)) return nullptr;
+void GaussianVoxelMap::gather(const VoxelIndex& key, VoxelCandidates& out) const {
   static constexpr int kOffsets[7][3] = {{0, 0, 0},  {1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
                                          {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  const VoxelShape* best = nullptr;
-  double best_d2 = std::numeric_limits<double>::infinity();
+  out.key = key;
+  out.count = 0;
   for (const auto& o : kOffsets) {
-    const auto it = voxels_.find(VoxelIndex{c.x + o[0], c.y + o[1], c.z + o[2]});
-    if (it == voxels_.end() || !it->second.usable) continue;
-    const double d2 = (it->second.shape.mean - q).squaredNorm();
-    if (d2 < best_d2 && d2 <= max_distance_m * max_distance_m) {  // ties: the first in offset order
+    const std::int32_t index = find(VoxelIndex{key.x + o[0], key.y + o[1], key.z + o[2]});
+    if (index >= 0 && moments_[static_cast<std::size_t>(index)].usable)
+      out.shapes[static_cast<std::size_t>(out.count++)] = &shapes_[static_cast<std::size_t>(index)];
+  }
+}
+
+const VoxelShape* GaussianVoxelMap::nearest(const Eigen::Vector3d& q, double max_distance_m,
+                                            VoxelCandidates& cache) const {
+  VoxelIndex c;
+  if (!index_of(q, c)) return nullptr;
+  if (cache.count < 0 || cache.key != c) gather(c, cache);
+  const VoxelShape* best = nullptr;
+  double best_d2 = max_distance_m * max_distance_m;
+  for (int k = 0; k < cache.count; ++k) {
+    const VoxelShape* shape = cache.shapes[static_cast<std::size_t>(k)];
+    const double d2 = (shape->mean - q).squaredNorm();
+    if (d2 < best_d2 || (!best && d2 <= best_d2)) {  // ties: the first in offset order
       best_d2 = d2;
-      best = &it->second.shape;
+      best = shape;
     }
   }
   return best;
+}
+
+const VoxelShape* GaussianVoxelMap::nearest(const Eigen::Vector3d& q, double max_distance_m) const {
+  VoxelCandidates cache;
+  return nearest(q, max_distance_m, cache);
 }
 
 }  // namespace arbor::frontend

@@ -3,14 +3,17 @@
 // keeping the running moments of the points it received (count, sum, sum of outer products), from
 // which its Gaussian follows. It is the voxel map of VGICP and small_gicp's incremental voxel map,
 // but with the moments kept instead of the points: adding a scan costs one hash lookup per point,
-// no tree is ever rebuilt, and a lookup is one hash probe per voxel visited. A voxel stops taking
+// no tree is ever rebuilt, and a lookup is one hash probe per voxel visited. The hash is a flat
+// open-addressing table of (voxel, index) pairs over arrays of moments and shapes: a probe reads one
+// 16-byte slot, with no node to chase and no division by a prime bucket count, and the voxels are
+// visited in the order they were made (deterministic dropping and counting). A voxel stops taking
 // points once it holds max_points (KISS-ICP's cap: a place seen for a long time does not keep
 // moving its mean with the drift of later scans); voxels beyond radius_m from the robot are dropped.
 #include <Eigen/Core>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
-#include <unordered_map>
 #include <vector>
 
 #include "arbor/core/voxel_grid.hpp"
@@ -36,6 +39,16 @@ struct VoxelShape {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  ///< direction of least spread
 };
 
+/// The usable voxels among a voxel and its six face neighbours, in the order nearest() visits them:
+/// what nearest() chooses from for any point in `key`. Registration keeps one per source point and
+/// gathers it again only when the point moves into another voxel, so that the hash is probed once
+/// per point and voxel change instead of seven times per iteration.
+struct VoxelCandidates {
+  VoxelIndex key;
+  int count = -1;  ///< -1: not gathered yet
+  std::array<const VoxelShape*, 7> shapes{};
+};
+
 class GaussianVoxelMap {
  public:
   explicit GaussianVoxelMap(const GaussianVoxelMapConfig& config = {});
@@ -51,27 +64,41 @@ class GaussianVoxelMap {
   /// The usable voxel nearest q: of q's voxel and its six face neighbours, the one whose mean is
   /// closest to q, if that is within max_distance_m; nullptr otherwise.
   const VoxelShape* nearest(const Eigen::Vector3d& q, double max_distance_m) const;
+  /// nearest() through a cache: `cache` is regathered when q lies in another voxel than the one it
+  /// holds, then the same choice is made from it.
+  const VoxelShape* nearest(const Eigen::Vector3d& q, double max_distance_m, VoxelCandidates& cache) const;
+  /// The voxel holding p; false when p is not finite or out of the index range.
+  bool index_of(const Eigen::Vector3d& p, VoxelIndex& v) const;
+  void gather(const VoxelIndex& key, VoxelCandidates& out) const;
 
-  std::size_t size() const { return voxels_.size(); }  ///< voxels held
-  std::size_t usable() const;                          ///< voxels with min_points or more
-  bool empty() const { return voxels_.empty(); }
+  std::size_t size() const { return moments_.size(); }  ///< voxels held
+  std::size_t usable() const;                           ///< voxels with min_points or more
+  bool empty() const { return moments_.empty(); }
 
  private:
-  struct Voxel {
+  struct Moments {
+    VoxelIndex key;
     std::uint32_t count = 0;
-    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();  ///< sum of p p^T
     bool usable = false;
     std::uint64_t epoch = 0;  ///< the last add() that gave it a point
-    VoxelShape shape;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();  ///< sum of p p^T
   };
-  bool index_of(const Eigen::Vector3d& p, VoxelIndex& v) const;
-  void refresh(Voxel& voxel) const;
+  struct Slot {
+    VoxelIndex key;
+    std::int32_t index = -1;  ///< into moments_ and shapes_; -1: empty
+  };
+  std::int32_t find(const VoxelIndex& key) const;  ///< -1 when absent
+  std::int32_t find_or_insert(const VoxelIndex& key);
+  void rebuild_table(std::size_t capacity);
+  void refresh(std::size_t index);
 
   GaussianVoxelMapConfig config_;
   double inv_voxel_;
   std::uint64_t epoch_ = 0;
-  std::unordered_map<VoxelIndex, Voxel, VoxelIndexHash> voxels_;
+  std::vector<Moments> moments_;
+  std::vector<VoxelShape> shapes_;  ///< the same voxels' shapes, apart: registration reads only these
+  std::vector<Slot> table_;         ///< power-of-two size, at most half full
 };
 
 }  // namespace arbor::frontend

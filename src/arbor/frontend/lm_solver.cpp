@@ -182,11 +182,14 @@ class LmRun {
     const Eigen::VectorXd delta = damped_step(ne_, cond_, lambda_);
     const bool small = is_small(delta, tolerance_);
     const Eigen::VectorXd x_new = x_ + delta;
-    const double new_cost = problem_.evaluate(x_new, &trial_);
+    // When the next iteration searches correspondences afresh, the trial's normal equations would
+    // be thrown away unread: then only its cost is computed.
+    const bool reassociate_next = since_association_ >= config_.reassociate_every;
+    const double new_cost = problem_.evaluate(x_new, reassociate_next ? nullptr : &trial_);
     if (new_cost < cost_) {
       x_ = x_new;
       cost_ = new_cost;
-      std::swap(ne_, trial_);
+      if (!reassociate_next) std::swap(ne_, trial_);
       moved_since_association_ = true;
       lambda_ = std::max(lambda_ / 3.0, 1e-12);
       nu_ = 2.0;
