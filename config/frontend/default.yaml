@@ -144,8 +144,8 @@ dense:                        # the dense front end (frontend: dense): scans reg
   min_motion_m: 0.1           # scans that moved less do not update the gate, m
   kernel_per_threshold: 1     # Tukey kernel scale, as a fraction of the gate
   min_correspondences: 50     # fewer, and the scan keeps the prediction (with a warning)
-  step_tolerance_rad: 1e-05   # converged when a step after a fresh search is below these
-  step_tolerance_m: 1e-04
+  step_tolerance_rad: 1e-04   # converged when a step after a fresh search is below these (1e-5 rad and
+  step_tolerance_m: 1e-03     # 0.1 mm took 22 steps a scan for the same poses within a millimetre)
   map:
     voxel_m: 0.5              # side of the map's voxels (each a Gaussian of its points), m
     max_points: 20            # a voxel takes no more points than this

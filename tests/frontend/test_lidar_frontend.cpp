@@ -120,7 +120,7 @@ TEST(LidarFrontend, Kitti00And07FirstTenFrames) {
 }
 
 // The dense front end on the same scans, with no ring and no beam table: the points alone. Measured:
-// 05 8.4 mm, 0.81 %; 00 7.9 mm, 0.88 %; 07 6.0 mm, end point 30.6 mm (issue 17's targets: a median
+// 05 9.1 mm, 0.82 %; 00 8.7 mm, 0.87 %; 07 6.2 mm, end point 31.0 mm (issue 17's targets: a median
 // per-frame error of 2 cm at most and 1 % end drift).
 TEST(DenseFrontend, KittiFirstTenFramesMeetTheTargets) {
   const RunErrors e05 = run_kitti("05", "05.txt", af::FrontendKind::Dense);

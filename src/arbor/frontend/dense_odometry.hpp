@@ -31,8 +31,11 @@ struct DenseConfig {
   double min_motion_m = 0.1;          ///< scans that moved less do not update the threshold, m
   double kernel_per_threshold = 1.0;  ///< Tukey scale, as a fraction of the gate
   int min_correspondences = 50;       ///< fewer, and the scan keeps the prediction (with a warning)
-  double step_tolerance_rad = 1e-5;
-  double step_tolerance_m = 1e-4;
+  /// Converged when a step right after a fresh search is below these. 1e-5 rad and 0.1 mm took 22
+  /// steps a scan on 64-beam scans through an orchard, these 15, for 1.40 % drift either way over
+  /// 600 scans (31 against 45 ms a scan), and the KITTI clips within 0.7 mm per frame.
+  double step_tolerance_rad = 1e-4;
+  double step_tolerance_m = 1e-3;
   LmConfig lm = dense_lm_defaults();
   static LmConfig dense_lm_defaults();  ///< 30 iterations, correspondences re-searched every one
   /// 0.5 m voxels: on the first ten scans of KITTI 00, 05 and 07, 1 m voxels (KISS-ICP's size for

@@ -65,6 +65,7 @@ std::int32_t GaussianVoxelMap::find_or_insert(const VoxelIndex& key) {
     slot.index = static_cast<std::int32_t>(moments_.size());
     moments_.emplace_back().key = key;
     shapes_.emplace_back();
+    usable_.push_back(0);
     return slot.index;
   }
 }
@@ -80,9 +81,9 @@ void GaussianVoxelMap::rebuild_table(std::size_t capacity) {
 }
 
 void GaussianVoxelMap::refresh(std::size_t index) {
-  Moments& voxel = moments_[index];
-  voxel.usable = voxel.count >= static_cast<std::uint32_t>(config_.min_points);
-  if (!voxel.usable) return;
+  const Moments& voxel = moments_[index];
+  usable_[index] = voxel.count >= static_cast<std::uint32_t>(config_.min_points);
+  if (!usable_[index]) return;
   const double n = static_cast<double>(voxel.count);
   const Eigen::Vector3d mean = voxel.sum / n;
   const Eigen::Matrix3d covariance = (voxel.outer - n * mean * mean.transpose()) / (n - 1.0);
@@ -128,12 +129,14 @@ void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre) {
     if (kept != v) {
       moments_[kept] = moments_[v];
       shapes_[kept] = shapes_[v];
+      usable_[kept] = usable_[v];
     }
     ++kept;
   }
   if (kept == moments_.size()) return;
   moments_.resize(kept);
   shapes_.resize(kept);
+  usable_.resize(kept);
   std::size_t capacity = 1024;
   while (capacity < 2 * kept) capacity *= 2;
   rebuild_table(capacity);
@@ -142,12 +145,13 @@ void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre) {
 void GaussianVoxelMap::clear() {
   moments_.clear();
   shapes_.clear();
+  usable_.clear();
   table_.clear();
 }
 
 std::size_t GaussianVoxelMap::usable() const {
   std::size_t n = 0;
-  for (const Moments& voxel : moments_) n += voxel.usable;
+  for (const std::uint8_t u : usable_) n += u;
   return n;
 }
 
@@ -156,11 +160,21 @@ void GaussianVoxelMap::gather(const VoxelIndex& key, VoxelCandidates& out) const
                                          {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
   out.key = key;
   out.count = 0;
-  for (const auto& o : kOffsets) {
-    const std::int32_t index = find(VoxelIndex{key.x + o[0], key.y + o[1], key.z + o[2]});
-    if (index >= 0 && moments_[static_cast<std::size_t>(index)].usable)
-      out.shapes[static_cast<std::size_t>(out.count++)] = &shapes_[static_cast<std::size_t>(index)];
+  if (table_.empty()) return;
+  // The seven slots are fetched together (each is a cache miss in a large map), then probed.
+  std::array<VoxelIndex, 7> keys;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    keys[k] = VoxelIndex{key.x + kOffsets[k][0], key.y + kOffsets[k][1], key.z + kOffsets[k][2]};
+    __builtin_prefetch(&table_[VoxelIndexHash{}(keys[k]) & (table_.size() - 1)]);
   }
+  std::array<std::int32_t, 7> found;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    found[k] = find(keys[k]);
+    if (found[k] >= 0) __builtin_prefetch(&usable_[static_cast<std::size_t>(found[k])]);
+  }
+  for (const std::int32_t index : found)
+    if (index >= 0 && usable_[static_cast<std::size_t>(index)])
+      out.shapes[static_cast<std::size_t>(out.count++)] = &shapes_[static_cast<std::size_t>(index)];
 }
 
 const VoxelShape* GaussianVoxelMap::nearest(const Eigen::Vector3d& q, double max_distance_m,

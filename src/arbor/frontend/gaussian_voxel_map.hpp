@@ -79,7 +79,6 @@ class GaussianVoxelMap {
   struct Moments {
     VoxelIndex key;
     std::uint32_t count = 0;
-    bool usable = false;
     std::uint64_t epoch = 0;  ///< the last add() that gave it a point
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();  ///< sum of p p^T
@@ -97,8 +96,9 @@ class GaussianVoxelMap {
   double inv_voxel_;
   std::uint64_t epoch_ = 0;
   std::vector<Moments> moments_;
-  std::vector<VoxelShape> shapes_;  ///< the same voxels' shapes, apart: registration reads only these
-  std::vector<Slot> table_;         ///< power-of-two size, at most half full
+  std::vector<VoxelShape> shapes_;    ///< the same voxels' shapes, apart: registration reads only these
+  std::vector<std::uint8_t> usable_;  ///< 1: min_points or more (a small array a lookup reads first)
+  std::vector<Slot> table_;           ///< power-of-two size, at most half full
 };
 
 }  // namespace arbor::frontend
