@@ -142,7 +142,6 @@ dense:                        # the dense front end (frontend: dense): scans reg
   initial_threshold_m: 2      # correspondence gate until the motion model has been measured, m
   min_threshold_m: 0.1        # the adaptive gate (3 sigma of the prediction's error) never closes below this, m
   min_motion_m: 0.1           # scans that moved less do not update the gate, m
-  kernel_per_threshold: 1     # Tukey kernel scale, as a fraction of the gate
   min_correspondences: 50     # fewer, and the scan keeps the prediction (with a warning)
   step_tolerance_rad: 1e-04   # converged when a step after a fresh search is below these (1e-5 rad and
   step_tolerance_m: 1e-03     # 0.1 mm took 22 steps a scan for the same poses within a millimetre)
@@ -151,6 +150,11 @@ dense:                        # the dense front end (frontend: dense): scans reg
     max_points: 20            # a voxel takes no more points than this
     min_points: 5             # a voxel with fewer points is never matched
     radius_m: 100             # voxels farther than this from the robot are dropped, m
+  robust:                     # the kernel's scale: scale_per_median x the median point-to-plane distance
+    kernel: bisquare          # of each search, clamped to [min_scale_m, max_scale_m]
+    scale_per_median: 3
+    min_scale_m: 0.1          # m
+    max_scale_m: 2            # m
   lm:
     max_iterations: 30
     reassociate_every: 1      # correspondences re-searched at every step (a lookup is a few hash probes)

@@ -120,8 +120,9 @@ TEST(LidarFrontend, Kitti00And07FirstTenFrames) {
 }
 
 // The dense front end on the same scans, with no ring and no beam table: the points alone. Measured:
-// 05 9.1 mm, 0.82 %; 00 8.7 mm, 0.87 %; 07 6.2 mm, end point 31.0 mm (issue 17's targets: a median
-// per-frame error of 2 cm at most and 1 % end drift).
+// 05 7.7 mm, 0.94 %; 00 8.0 mm, 0.64 %; 07 4.0 mm, end point 31.7 mm (issue 17's targets: a median
+// per-frame error of 2 cm at most and 1 % end drift; 05's own ground truth agrees with the scans to
+// about 1 %).
 TEST(DenseFrontend, KittiFirstTenFramesMeetTheTargets) {
   const RunErrors e05 = run_kitti("05", "05.txt", af::FrontendKind::Dense);
   EXPECT_LT(e05.median_rpe_m, 0.02);

@@ -111,7 +111,7 @@ LidarFrontendConfig every_field_changed() {
   c.dense.initial_threshold_m = 1.5;
   c.dense.min_threshold_m = 0.15;
   c.dense.min_motion_m = 0.05;
-  c.dense.kernel_per_threshold = 0.8;
+  c.dense.robust = {frontend::RobustKernel::Loam, 2.5, 0.15, 1.5};
   c.dense.min_correspondences = 60;
   c.dense.step_tolerance_rad = 2e-5;
   c.dense.step_tolerance_m = 3e-4;
@@ -147,7 +147,7 @@ TEST(FrontendYaml, EveryFieldChangedReadsBackEqual) {
   const std::set<std::string> keys = key_paths(frontend_config_to_yaml(LidarFrontendConfig{}));
   const std::vector<std::string> differ = frontend_config_differences(LidarFrontendConfig{}, changed);
   EXPECT_EQ(std::set<std::string>(differ.begin(), differ.end()), keys);
-  EXPECT_EQ(keys.size(), 135u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
+  EXPECT_EQ(keys.size(), 138u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
 
   const fs::path file = test::scratch_dir("frontend_yaml_round_trip") / "changed.yaml";
   write_frontend_config(file, changed);
@@ -182,8 +182,8 @@ TEST(FrontendYaml, ConfigStructsHaveOnlyTheFieldsTheFileKnows) {
   // ScanCheckConfig::beams is set from the front end's kind, not read from the file.
   EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 40u) << "ScanCheckConfig" << hint;
   EXPECT_EQ(sizeof(frontend::GaussianVoxelMapConfig), 24u) << "GaussianVoxelMapConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::DenseConfig), 136u) << "DenseConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 952u) << "LidarFrontendConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::DenseConfig), 160u) << "DenseConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 976u) << "LidarFrontendConfig" << hint;
 }
 
 TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {

@@ -45,10 +45,10 @@ std::vector<Eigen::Vector3d> rotated_source(const std::vector<Eigen::Vector3f>& 
 class DenseAlignmentProblem : public LeastSquaresProblem {
  public:
   DenseAlignmentProblem(const std::vector<Eigen::Vector3d>& source, const GaussianVoxelMap& map,
-                        double gate_m, double kernel_m)
-      : source_(source), map_(map), gate_m_(gate_m), candidates_(source.size()) {
-    loss_.kernel = RobustKernel::Bisquare;
-    loss_.scale_m = kernel_m;
+                        double gate_m, const RobustConfig& robust)
+      : source_(source), map_(map), gate_m_(gate_m), robust_(robust), candidates_(source.size()) {
+    loss_.kernel = robust.kernel;
+    loss_.scale_m = robust.max_scale_m;
   }
   int dim() const override { return 6; }
 
@@ -62,7 +62,28 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
     matches_.clear();
     for (std::size_t i = 0; i < source_.size(); ++i)
       if (found_[i]) matches_.push_back({source_[i], found_[i]->mean, found_[i]->information});
+    rescale(x);
     return static_cast<int>(matches_.size());
+  }
+
+  /// Fixed at the widest scale (the first stage), or re-estimated at each search (the second).
+  void set_adaptive(bool adaptive) {
+    adaptive_ = adaptive;
+    if (!adaptive) loss_.scale_m = robust_.max_scale_m;
+  }
+
+  // The kernel's scale from the median point-to-plane distance at x, clamped.
+  void rescale(const Eigen::VectorXd& x) {
+    if (matches_.empty() || !adaptive_) return;
+    const PoseJacobian pose(x);
+    distances_.resize(matches_.size());
+    for (std::size_t i = 0; i < matches_.size(); ++i) {
+      const Eigen::Vector3d r = pose.transform(matches_[i].source) - matches_[i].mean;
+      distances_[i] = std::sqrt(std::max(0.0, r.dot(matches_[i].information * r)));
+    }
+    const auto mid = distances_.begin() + static_cast<std::ptrdiff_t>(distances_.size() / 2);
+    std::nth_element(distances_.begin(), mid, distances_.end());
+    loss_.scale_m = std::clamp(robust_.scale_per_median * *mid, robust_.min_scale_m, robust_.max_scale_m);
   }
 
   double evaluate(const Eigen::VectorXd& x, NormalEquations* ne) const override {
@@ -114,7 +135,10 @@ class DenseAlignmentProblem : public LeastSquaresProblem {
   const std::vector<Eigen::Vector3d>& source_;
   const GaussianVoxelMap& map_;
   double gate_m_;
+  RobustConfig robust_;
   RobustLoss loss_;
+  std::vector<double> distances_;
+  bool adaptive_ = false;
   std::vector<VoxelCandidates> candidates_;  ///< per source point, valid while the map is not changed
   std::vector<const VoxelShape*> found_;
   std::vector<DenseMatch> matches_;
@@ -128,6 +152,15 @@ LmConfig DenseConfig::dense_lm_defaults() {
   lm.reassociate_every = 1;  // a lookup is a few hash probes: re-search at every step, as ICP does
   lm.min_residuals = 10;
   return lm;
+}
+
+RobustConfig DenseConfig::dense_robust_defaults() {
+  RobustConfig r;
+  r.kernel = RobustKernel::Bisquare;
+  r.scale_per_median = 3.0;
+  r.min_scale_m = 0.1;
+  r.max_scale_m = 2.0;
+  return r;
 }
 
 GaussianVoxelMapConfig DenseConfig::dense_map_defaults() {
@@ -146,7 +179,11 @@ void DenseConfig::validate() const {
   require(positive(initial_threshold_m), "initial_threshold_m", "must be finite and > 0");
   require(positive(min_threshold_m), "min_threshold_m", "must be finite and > 0");
   require(std::isfinite(min_motion_m) && min_motion_m >= 0.0, "min_motion_m", "must be finite and >= 0");
-  require(positive(kernel_per_threshold), "kernel_per_threshold", "must be finite and > 0");
+  try {
+    robust.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("dense.robust: ") + e.what());
+  }
   require(min_correspondences >= 6, "min_correspondences", "must be >= 6");
   require(positive(step_tolerance_rad), "step_tolerance_rad", "must be finite and > 0");
   require(positive(step_tolerance_m), "step_tolerance_m", "must be finite and > 0");
@@ -219,11 +256,24 @@ DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry
   r.source_points = static_cast<int>(source.size());
   Vector6d x0 = Vector6d::Zero();
   x0.tail<3>() = predicted.translation();
-  DenseAlignmentProblem problem(source, map_, r.threshold_m, config_.kernel_per_threshold * r.threshold_m);
+  DenseAlignmentProblem problem(source, map_, r.threshold_m, config_.robust);
   Eigen::VectorXd x = x0;
-  const LmResult lm = solve_lm(
-      problem, x, pose_step_tolerance(config_.step_tolerance_rad, config_.step_tolerance_m), config_.lm);
-  r.iterations = lm.iterations;
+  // Two stages. From a prediction that is off, the points that say so are often the few (a wall
+  // across a corridor, posts along a row) while the many agree with it at any position (the floor,
+  // the row's sides): a kernel scaled to the median residual would call the few outliers. So the
+  // first stage weighs every match within the widest scale, to a tolerance ten times coarser, and
+  // the second refines from there with the kernel following the residuals.
+  problem.set_adaptive(false);
+  const LmResult coarse = solve_lm(
+      problem, x, pose_step_tolerance(10.0 * config_.step_tolerance_rad, 10.0 * config_.step_tolerance_m),
+      config_.lm);
+  problem.set_adaptive(true);
+  const bool refine = coarse.residuals >= config_.min_correspondences && x.allFinite();
+  const LmResult lm =
+      refine ? solve_lm(problem, x, pose_step_tolerance(config_.step_tolerance_rad, config_.step_tolerance_m),
+                        config_.lm)
+             : coarse;
+  r.iterations = coarse.iterations + (refine ? lm.iterations : 0);
   r.correspondences = lm.residuals;
   r.degenerate = lm.degenerate;
   if (lm.residuals < config_.min_correspondences || !x.allFinite()) {

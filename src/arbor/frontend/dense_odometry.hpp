@@ -6,7 +6,8 @@
 // each point is pulled onto the nearest voxel's surface (in-plane pull 1e-3 of the normal one), a
 // Tukey kernel on that distance, and correspondences gated by a threshold that adapts to how far
 // the motion model has been wrong so far (KISS-ICP's adaptive threshold: 3 sigma of the deviation
-// between the constant-velocity prediction and the registered pose, Vizzo et al. 2023). Directions
+// between the constant-velocity prediction and the registered pose, Vizzo et al. 2023); the kernel's
+// scale follows the median residual of each search. Directions
 // the scan does not constrain (a long row, a corridor) are detected from the normal equations and
 // kept at the prediction (Zhang et al. 2016). The registered scan's points then join the map.
 #include <Eigen/Geometry>
@@ -17,6 +18,7 @@
 
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/voxel_grid.hpp"
+#include "arbor/frontend/correspondences.hpp"
 #include "arbor/frontend/gaussian_voxel_map.hpp"
 #include "arbor/frontend/lm_solver.hpp"
 
@@ -24,19 +26,24 @@ namespace arbor::frontend {
 
 struct DenseConfig {
   GaussianVoxelMapConfig map = dense_map_defaults();  ///< 0.5 m voxels of at most 20 points, within 100 m
-  double source_leaf_m = 0.5;         ///< the scan is registered with one point per voxel of this, m
-  double map_leaf_m = 0.15;           ///< and joins the map with one point per voxel of this, m
-  double initial_threshold_m = 2.0;   ///< correspondence gate until the motion model has been measured, m
-  double min_threshold_m = 0.1;       ///< the gate never closes below this, m
-  double min_motion_m = 0.1;          ///< scans that moved less do not update the threshold, m
-  double kernel_per_threshold = 1.0;  ///< Tukey scale, as a fraction of the gate
-  int min_correspondences = 50;       ///< fewer, and the scan keeps the prediction (with a warning)
+  double source_leaf_m = 0.5;        ///< the scan is registered with one point per voxel of this, m
+  double map_leaf_m = 0.15;          ///< and joins the map with one point per voxel of this, m
+  double initial_threshold_m = 2.0;  ///< correspondence gate until the motion model has been measured, m
+  double min_threshold_m = 0.1;      ///< the gate never closes below this, m
+  double min_motion_m = 0.1;         ///< scans that moved less do not update the threshold, m
+  int min_correspondences = 50;      ///< fewer, and the scan keeps the prediction (with a warning)
   /// Converged when a step right after a fresh search is below these. 1e-5 rad and 0.1 mm took 22
   /// steps a scan on 64-beam scans through an orchard, these 15, for 1.40 % drift either way over
   /// 600 scans (31 against 45 ms a scan), and the KITTI clips within 0.7 mm per frame.
   double step_tolerance_rad = 1e-4;
   double step_tolerance_m = 1e-3;
+  /// The kernel's scale, re-estimated at each search from the median point-to-plane distance (as
+  /// the LeGO mapping stage does). Tying it to the gate instead (a fraction of the adaptive
+  /// threshold, as KISS-ICP does) left it at 3.3 m in the vineyard, where the chassis' vibration
+  /// inflates the threshold through its 120 m lever, and the canopy's scatter then weighed fully.
+  RobustConfig robust = dense_robust_defaults();
   LmConfig lm = dense_lm_defaults();
+  static RobustConfig dense_robust_defaults();
   static LmConfig dense_lm_defaults();  ///< 30 iterations, correspondences re-searched every one
   /// 0.5 m voxels: on the first ten scans of KITTI 00, 05 and 07, 1 m voxels (KISS-ICP's size for
   /// this range) gave a median per-scan error of 9-13 mm and 0.6-1.0 % end drift, 0.5 m 6-8 mm and
