@@ -191,6 +191,55 @@ TEST(LidarFrontend, SimulatedVineyardShortRouteDriftsLittle) {
   EXPECT_LE(warnings, kScans / 10);
 }
 
+// Issue 17's canopy bias: along the first alley of the serpentine (43 m in 60 s, scans with their
+// per-point times), LeGO-LOAM's planar features fall behind the truth at about 0.6 % of the
+// distance; the dense front end must fall behind clearly less, and drift no more across the row.
+TEST(DenseFrontend, FallsBehindAlongAVineyardRowLessThanTheLegoFrontEnd) {
+  const arbor::sim::Scene scene = arbor::sim::build_scene(arbor::sim::scene_preset("vineyard"));
+  arbor::sim::RouteConfig route;
+  route.kind = arbor::sim::RouteKind::Serpentine;
+  route.max_duration_s = 60.0;
+  const arbor::sim::RobotPath path(arbor::sim::route_waypoints(route.kind, scene.layout), route,
+                                   scene.world.terrain(), 1);
+  const arbor::sim::ScanSimulator simulator(scene.world, arbor::sim::lidar_preset("os1-64"), {1, 0});
+  af::LidarFrontendConfig lego;
+  lego.sensor = af::sensor_preset("os1-64");
+  af::LidarFrontendConfig dense = lego;
+  dense.kind = af::FrontendKind::Dense;
+  af::LidarFrontend lego_frontend(lego), dense_frontend(dense);
+  const double period = lego.sensor.scan_period_s();
+  const auto scans = static_cast<int>(path.duration_s() / period);
+  const Eigen::Isometry3d start = path.pose(0.0);
+  Eigen::Isometry3d truth, lego_pose, dense_pose;
+  for (int k = 0; k < scans; ++k) {
+    const double t = k * period;
+    const arbor::PointCloud scan = simulator.simulate(path, t, static_cast<std::uint64_t>(k));
+    lego_pose = lego_frontend.process(scan).T_world_lidar;
+    dense_pose = dense_frontend.process(scan).T_world_lidar;
+    truth = start.inverse() * path.pose(t);
+  }
+  // Along the alley (its direction from the start to the end, horizontal) and across it.
+  Eigen::Vector2d along = truth.translation().head<2>();
+  const double distance = along.norm();
+  along /= distance;
+  const Eigen::Vector2d across(-along.y(), along.x());
+  const auto split = [&](const Eigen::Isometry3d& est) {
+    const Eigen::Vector2d e = (est.translation() - truth.translation()).head<2>();
+    return Eigen::Vector2d(e.dot(along), e.dot(across));
+  };
+  const Eigen::Vector2d e_lego = split(lego_pose), e_dense = split(dense_pose);
+  std::printf(
+      "first alley, %.1f m in %d scans: along-row lego %+.3f m (%+.2f %%), dense %+.3f m (%+.2f %%); "
+      "across-row lego %+.3f m, dense %+.3f m\n",
+      distance, scans, e_lego.x(), 100.0 * e_lego.x() / distance, e_dense.x(), 100.0 * e_dense.x() / distance,
+      e_lego.y(), e_dense.y());
+  ASSERT_GT(distance, 40.0);
+  // Measured: lego -0.268 m (-0.62 %), dense -0.117 m (-0.27 %); across -0.132 and -0.031 m.
+  EXPECT_LT(std::abs(e_dense.x()), 0.6 * std::abs(e_lego.x()));
+  EXPECT_LT(std::abs(e_dense.x()) / distance, 0.0035);
+  EXPECT_LE(std::abs(e_dense.y()), std::abs(e_lego.y()) + 0.02);
+}
+
 TEST(LidarFrontend, AScanWithoutFeaturesGivesTheConstantVelocityPredictionAndWarnings) {
   const auto seq = arbor::test::data_dir() / "kitti" / "sequences" / "05";
   af::LidarFrontendConfig config;
