@@ -7,7 +7,7 @@ DATA_DIR ?= $(abspath ../shared/data)
 DEMO_DIR ?= demo-out
 ARBOR := $(BUILD_DIR)/apps/arbor/arbor
 
-.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine bench-realtime bench-loops format format-check clean
+.PHONY: all deps bench-deps configure build test test-sanitize demo bench bench-serpentine bench-realtime bench-frontends bench-loops format format-check clean
 
 all: build
 
@@ -55,6 +55,11 @@ ROUTE ?= short
 SENSOR ?= os1-64
 bench-realtime: build
 	@bash scripts/bench_realtime.sh $(ARBOR) $(BENCH_DIR)/realtime $(ROUTE) $(SENSOR)
+
+# The two front ends side by side (mode loam): the vineyard alley's along/across/height error, the
+# short routes' RMSE, the real KITTI clips, time per scan; HDL=1 adds 600 HDL-64E scans (~5 min).
+bench-frontends: build
+	@bash scripts/bench_frontends.sh $(ARBOR) $(BENCH_DIR)/frontends
 
 bench-loops: build
 	@bash scripts/bench_loops.sh $(ARBOR) $(BENCH_DIR)/loops $(RECORDINGS)

@@ -143,6 +143,9 @@ dense:                        # the dense front end (frontend: dense): scans reg
   min_threshold_m: 0.1        # the adaptive gate (3 sigma of the prediction's error) never closes below this, m
   min_motion_m: 0.1           # scans that moved less do not update the gate, m
   min_correspondences: 50     # fewer, and the scan keeps the prediction (with a warning)
+  azimuth_times: true         # a scan without per-point times is timed from its azimuths (a spinning
+                              # sensor's sweep from behind, clockwise) and deskewed; false for clouds
+                              # already motion-compensated (KITTI's: config/frontend/kitti.yaml)
   step_tolerance_rad: 1e-04   # converged when a step after a fresh search is below these (1e-5 rad and
   step_tolerance_m: 1e-03     # 0.1 mm took 22 steps a scan for the same poses within a millimetre)
   map:
@@ -150,6 +153,7 @@ dense:                        # the dense front end (frontend: dense): scans reg
     max_points: 20            # a voxel takes no more points than this
     min_points: 5             # a voxel with fewer points is never matched
     radius_m: 100             # voxels farther than this from the robot are dropped, m
+    max_age_m: 100            # ... and voxels not seen over this much travel (0: never), m
   robust:                     # the kernel's scale: scale_per_median x the median point-to-plane distance
     kernel: bisquare          # of each search, clamped to [min_scale_m, max_scale_m]
     scale_per_median: 3

@@ -135,6 +135,33 @@ TEST(GaussianVoxelMap, CachedLookupsAgreeWithABruteForceSearch) {
   EXPECT_GT(found, 1000u);
 }
 
+// Voxels no scan has seen over max_age_m of travel are dropped; seeing a full voxel (it takes no
+// more points) still counts as seeing it.
+TEST(GaussianVoxelMap, VoxelsNotSeenForMaxAgeOfTravelAreDropped) {
+  af::GaussianVoxelMapConfig config;
+  config.voxel_m = 1.0;
+  config.max_points = 5;
+  config.min_points = 3;
+  config.max_age_m = 100.0;
+  af::GaussianVoxelMap map(config);
+  const auto cluster = [](double x) {
+    std::vector<Eigen::Vector3d> p;
+    for (int i = 0; i < 5; ++i) p.push_back({x + 0.1 + 0.15 * i, 0.2 + 0.1 * (i % 2), 0.5});
+    return p;
+  };
+  map.add(cluster(0.0), 0.0);  // full at once
+  map.add(cluster(3.0), 0.0);
+  map.add(cluster(0.0), 60.0);  // seen again, full: no point taken
+  map.remove_far(Eigen::Vector3d::Zero(), 150.0);
+  EXPECT_EQ(map.size(), 1u);  // the one at x = 3 was last seen 150 m of travel ago
+  EXPECT_NE(map.nearest({0.4, 0.2, 0.5}, 1.0), nullptr);
+  map.remove_far(Eigen::Vector3d::Zero(), 161.0);
+  EXPECT_TRUE(map.empty());
+  af::GaussianVoxelMapConfig bad = config;
+  bad.max_age_m = -1.0;
+  EXPECT_THROW(af::GaussianVoxelMap{bad}, std::invalid_argument);
+}
+
 TEST(GaussianVoxelMap, VoxelsStopAtTheirCapAndFarOnesAreDropped) {
   af::GaussianVoxelMapConfig config;
   config.voxel_m = 1.0;

@@ -139,6 +139,31 @@ TEST(Deskew, ConstantVelocityFromTheScanMotionRecoversTheScanAtRest) {
   EXPECT_LT(quantile(fixed, 0.95), 0.005);
 }
 
+// A sweep's times from its azimuths alone (a .bin file keeps none): the simulator fires column c of
+// its 1024 at azimuth pi - 2 pi c / 1024 at time c / 1024 of the period, so the times come back to
+// within a column, and deskewing with them recovers the scan at rest as the recorded times do.
+TEST(Deskew, AzimuthTimesOfASweepAreItsFiringTimes) {
+  const MovingScan& s = scene();
+  const double period = 0.1;
+  PointCloud untimed = s.moving;
+  untimed.time_s.clear();
+  const PointCloud timed = with_azimuth_times(untimed, period);
+  ASSERT_EQ(timed.time_s.size(), s.moving.time_s.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < timed.size(); ++i) {
+    double d = std::abs(timed.time_s[i] - s.moving.time_s[i]);
+    d = std::min(d, period - d);  // the seam behind the sensor
+    worst = std::max(worst, d);
+  }
+  EXPECT_LT(worst, 2.0 * period / 1024.0);
+  const std::vector<double> fixed =
+      distances_to_rest_scan(deskew(timed, s.T_start_at(period), period), s.rest);
+  EXPECT_LT(quantile(fixed, 0.5), 0.002);
+  EXPECT_LT(quantile(fixed, 0.95), 0.005);
+  EXPECT_EQ(with_azimuth_times(s.moving, period).time_s, s.moving.time_s);  // recorded times are kept
+  EXPECT_THROW(with_azimuth_times(untimed, 0.0), std::invalid_argument);
+}
+
 TEST(Deskew, ConstantVelocityEqualsTheExponentialAtEveryPoint) {
   PointCloud cloud;
   std::mt19937 rng(4);

@@ -72,6 +72,7 @@ RunErrors run_kitti(const std::string& sequence, const std::string& poses_file,
   af::LidarFrontendConfig config;
   config.sensor = af::sensor_preset("hdl-64e");
   config.kind = kind;
+  config.dense.azimuth_times = false;  // KITTI's scans are motion-compensated (config/frontend/kitti.yaml)
   af::LidarFrontend frontend(config);
   std::vector<Eigen::Isometry3d> est, truth;
   for (int k = 0; k < 10 && static_cast<std::size_t>(k) < gt.size(); ++k) {
@@ -210,7 +211,7 @@ TEST(DenseFrontend, FallsBehindAlongAVineyardRowLessThanTheLegoFrontEnd) {
   const double period = lego.sensor.scan_period_s();
   const auto scans = static_cast<int>(path.duration_s() / period);
   const Eigen::Isometry3d start = path.pose(0.0);
-  Eigen::Isometry3d truth, lego_pose, dense_pose;
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity(), lego_pose = truth, dense_pose = truth;
   for (int k = 0; k < scans; ++k) {
     const double t = k * period;
     const arbor::PointCloud scan = simulator.simulate(path, t, static_cast<std::uint64_t>(k));

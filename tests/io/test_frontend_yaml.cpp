@@ -105,7 +105,7 @@ LidarFrontendConfig every_field_changed() {
   c.max_prediction_gap_s = 2.5;
   c.scan_check = {50, 0.4, 0.2, 0.5};
   c.kind = frontend::FrontendKind::Dense;
-  c.dense.map = {0.75, 25, 6, 80.0};
+  c.dense.map = {0.75, 25, 6, 80.0, 60.0};
   c.dense.source_leaf_m = 0.6;
   c.dense.map_leaf_m = 0.2;
   c.dense.initial_threshold_m = 1.5;
@@ -113,6 +113,7 @@ LidarFrontendConfig every_field_changed() {
   c.dense.min_motion_m = 0.05;
   c.dense.robust = {frontend::RobustKernel::Loam, 2.5, 0.15, 1.5};
   c.dense.min_correspondences = 60;
+  c.dense.azimuth_times = false;
   c.dense.step_tolerance_rad = 2e-5;
   c.dense.step_tolerance_m = 3e-4;
   c.dense.lm = {19, 2, 14, 2.5e-4, 5e6, 0.02};
@@ -147,7 +148,7 @@ TEST(FrontendYaml, EveryFieldChangedReadsBackEqual) {
   const std::set<std::string> keys = key_paths(frontend_config_to_yaml(LidarFrontendConfig{}));
   const std::vector<std::string> differ = frontend_config_differences(LidarFrontendConfig{}, changed);
   EXPECT_EQ(std::set<std::string>(differ.begin(), differ.end()), keys);
-  EXPECT_EQ(keys.size(), 138u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
+  EXPECT_EQ(keys.size(), 140u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
 
   const fs::path file = test::scratch_dir("frontend_yaml_round_trip") / "changed.yaml";
   write_frontend_config(file, changed);
@@ -181,9 +182,9 @@ TEST(FrontendYaml, ConfigStructsHaveOnlyTheFieldsTheFileKnows) {
   EXPECT_EQ(sizeof(frontend::MappingConfig), 272u) << "MappingConfig" << hint;
   // ScanCheckConfig::beams is set from the front end's kind, not read from the file.
   EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 40u) << "ScanCheckConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::GaussianVoxelMapConfig), 24u) << "GaussianVoxelMapConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::DenseConfig), 160u) << "DenseConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 976u) << "LidarFrontendConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::GaussianVoxelMapConfig), 32u) << "GaussianVoxelMapConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::DenseConfig), 168u) << "DenseConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 984u) << "LidarFrontendConfig" << hint;
 }
 
 TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {
@@ -205,6 +206,7 @@ TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {
 TEST(FrontendYaml, ShippedKittiFileIsTheHdl64eWithDefaults) {
   LidarFrontendConfig expected;
   expected.sensor = frontend::sensor_preset("hdl-64e");
+  expected.dense.azimuth_times = false;  // KITTI's scans are motion-compensated
   EXPECT_EQ(join(frontend_config_differences(read_frontend_config(frontend_configs_dir() / "kitti.yaml"),
                                              expected)),
             "");

@@ -223,9 +223,9 @@ void DenseOdometry::add_to_map(const std::vector<Eigen::Vector3f>& points, const
   const std::vector<std::size_t>& keep = map_grid_->representatives(points);
   world.reserve(keep.size());
   for (const std::size_t i : keep) world.push_back(T * points[i].cast<double>());
-  map_.add(world);
+  map_.add(world, odometer_m_);
   // Dropping far voxels walks the whole map: every 10 scans is plenty at any speed a robot drives.
-  if (scans_ % 10 == 0) map_.remove_far(T.translation());
+  if (scans_ % 10 == 0) map_.remove_far(T.translation(), odometer_m_);
 }
 
 DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry3d& predicted) {
@@ -290,6 +290,7 @@ DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry
   if (r.degenerate) r.warning = "dense: degenerate geometry, weak directions kept at the prediction";
   if ((r.T_world_lidar.translation() - last_translation_).norm() >= config_.min_motion_m)
     update_threshold(predicted, r.T_world_lidar);
+  odometer_m_ += (r.T_world_lidar.translation() - last_translation_).norm();
   last_translation_ = r.T_world_lidar.translation();
   add_to_map(in_range_, r.T_world_lidar);
   return r;

@@ -32,6 +32,10 @@ struct DenseConfig {
   double min_threshold_m = 0.1;      ///< the gate never closes below this, m
   double min_motion_m = 0.1;         ///< scans that moved less do not update the threshold, m
   int min_correspondences = 50;      ///< fewer, and the scan keeps the prediction (with a warning)
+  /// A scan without per-point times is timed from its points' azimuths (a spinning sensor's sweep,
+  /// see with_azimuth_times) and deskewed at constant velocity. Off for clouds that are already
+  /// motion-compensated.
+  bool azimuth_times = true;
   /// Converged when a step right after a fresh search is below these. 1e-5 rad and 0.1 mm took 22
   /// steps a scan on 64-beam scans through an orchard, these 15, for 1.40 % drift either way over
   /// 600 scans (31 against 45 ms a scan), and the KITTI clips within 0.7 mm per frame.
@@ -94,6 +98,7 @@ class DenseOdometry {
   double deviation_sq_sum_ = 0.0;  ///< sum of the squared model deviations, m^2
   int deviations_ = 0;
   Eigen::Vector3d last_translation_ = Eigen::Vector3d::Zero();
+  double odometer_m_ = 0.0;  ///< distance travelled, registered scan to registered scan, m
   std::size_t scans_ = 0;
 };
 

@@ -30,6 +30,21 @@ Eigen::Vector3f apply(const Eigen::Isometry3d& T, const Eigen::Vector3f& p) {
 
 }  // namespace
 
+PointCloud with_azimuth_times(PointCloud cloud, double scan_period_s) {
+  if (!(scan_period_s > 0.0) || !std::isfinite(scan_period_s))
+    throw std::invalid_argument("with_azimuth_times: the scan period must be finite and > 0");
+  if (cloud.has_time()) return cloud;
+  constexpr double kPi = 3.14159265358979323846;
+  cloud.time_s.resize(cloud.points.size());
+  for (std::size_t i = 0; i < cloud.points.size(); ++i) {
+    const Eigen::Vector3f& p = cloud.points[i];
+    const double azimuth = std::atan2(static_cast<double>(p.y()), static_cast<double>(p.x()));  // (-pi, pi]
+    const double turned = std::isfinite(azimuth) ? (kPi - azimuth) / (2.0 * kPi) : 0.0;         // [0, 1)
+    cloud.time_s[i] = static_cast<float>(scan_period_s * std::min(turned, 1.0 - 1e-9));
+  }
+  return cloud;
+}
+
 PointCloud deskew(PointCloud cloud, const Eigen::Isometry3d& T_start_end, double scan_period_s) {
   if (!(scan_period_s > 0.0 && std::isfinite(scan_period_s))) {
     throw std::invalid_argument("deskew: the scan period must be a positive number of seconds");

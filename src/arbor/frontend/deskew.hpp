@@ -22,6 +22,13 @@ using MotionAt = std::function<Eigen::Isometry3d(double t_s)>;
 /// period, a non-finite time or inconsistent channels.
 PointCloud deskew(PointCloud cloud, const Eigen::Isometry3d& T_start_end, double scan_period_s);
 
+/// Each point's time in a sweep of a spinning sensor that starts behind it (azimuth pi) and turns
+/// clockwise seen from above (azimuth decreasing), as Ouster and Velodyne sensors do: t = period *
+/// (pi - azimuth) / (2 pi), in [0, period). For clouds recorded without times (KITTI-style .bin
+/// files of a raw sensor); a cloud that has times keeps them. Throws std::invalid_argument for a
+/// non-positive period.
+PointCloud with_azimuth_times(PointCloud cloud, double scan_period_s);
+
 /// Any motion: T_start_at(t) for each point; evaluated once per run of equal times (a column of a
 /// spinning sensor fires at one time), so give it clouds in firing order. Same errors as above.
 PointCloud deskew(PointCloud cloud, const MotionAt& T_start_at);

@@ -24,6 +24,7 @@ void GaussianVoxelMapConfig::validate() const {
   require(max_points >= 3, "max_points", "must be >= 3");
   require(min_points >= 3 && min_points <= max_points, "min_points", "must be in [3, max_points]");
   require(std::isfinite(radius_m) && radius_m > voxel_m, "radius_m", "must be finite and > voxel_m");
+  require(std::isfinite(max_age_m) && max_age_m >= 0.0, "max_age_m", "must be finite and >= 0");
 }
 
 GaussianVoxelMap::GaussianVoxelMap(const GaussianVoxelMapConfig& config)
@@ -96,7 +97,7 @@ void GaussianVoxelMap::refresh(std::size_t index) {
   shape.information = V * Eigen::Vector3d(1.0, kPlaneEigen, kPlaneEigen).asDiagonal() * V.transpose();
 }
 
-void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points) {
+void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points, double odometer_m) {
   ++epoch_;
   std::vector<std::int32_t> touched;
   touched.reserve(points.size() / 4);
@@ -106,6 +107,7 @@ void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points) {
     if (!index_of(p, v)) continue;
     const std::int32_t index = find_or_insert(v);
     Moments& voxel = moments_[static_cast<std::size_t>(index)];
+    voxel.seen_m = odometer_m;
     if (voxel.count >= cap) continue;
     if (voxel.epoch != epoch_) {
       voxel.epoch = epoch_;
@@ -118,14 +120,16 @@ void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points) {
   for (const std::int32_t index : touched) refresh(static_cast<std::size_t>(index));
 }
 
-void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre) {
+void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre, double odometer_m) {
   const double r2 = config_.radius_m * config_.radius_m;
+  const bool aging = config_.max_age_m > 0.0;
   std::size_t kept = 0;
   for (std::size_t v = 0; v < moments_.size(); ++v) {
     const VoxelIndex& k = moments_[v].key;
     const Eigen::Vector3d c =
         (Eigen::Vector3d(k.x, k.y, k.z) + Eigen::Vector3d::Constant(0.5)) * config_.voxel_m;
     if ((c - centre).squaredNorm() > r2) continue;
+    if (aging && odometer_m - moments_[v].seen_m > config_.max_age_m) continue;
     if (kept != v) {
       moments_[kept] = moments_[v];
       shapes_[kept] = shapes_[v];

@@ -8,7 +8,10 @@
 // 16-byte slot, with no node to chase and no division by a prime bucket count, and the voxels are
 // visited in the order they were made (deterministic dropping and counting). A voxel stops taking
 // points once it holds max_points (KISS-ICP's cap: a place seen for a long time does not keep
-// moving its mean with the drift of later scans); voxels beyond radius_m from the robot are dropped.
+// moving its mean with the drift of later scans); voxels beyond radius_m from the robot are dropped,
+// and so are voxels no scan has seen over the last max_age_m of travel: a place seen again after a
+// long way round (a headland after two alleys) is then registered against what the robot sees now,
+// not against voxels mapped with the drift of long ago beside new ones (a doubled wall).
 #include <Eigen/Core>
 
 #include <array>
@@ -21,11 +24,12 @@
 namespace arbor::frontend {
 
 struct GaussianVoxelMapConfig {
-  double voxel_m = 1.0;     ///< voxel side, m
-  int max_points = 20;      ///< a voxel takes no more points than this
-  int min_points = 5;       ///< fewer, and the voxel has no usable shape: it is never matched
-  double radius_m = 100.0;  ///< voxels whose centre is farther than this from the robot are dropped, m
-  void validate() const;    ///< throws std::invalid_argument("dense.map.<field>: ...")
+  double voxel_m = 1.0;      ///< voxel side, m
+  int max_points = 20;       ///< a voxel takes no more points than this
+  int min_points = 5;        ///< fewer, and the voxel has no usable shape: it is never matched
+  double radius_m = 100.0;   ///< voxels whose centre is farther than this from the robot are dropped, m
+  double max_age_m = 100.0;  ///< ... and voxels not seen over this much travel (0: kept however old), m
+  void validate() const;     ///< throws std::invalid_argument("dense.map.<field>: ...")
 };
 
 /// A voxel's shape, as registration uses it: the mean and the information of its points, with the
@@ -56,9 +60,13 @@ class GaussianVoxelMap {
 
   /// Adds world points (non-finite ones are skipped), then refreshes the shape of every voxel that
   /// took a point.
-  void add(const std::vector<Eigen::Vector3d>& points);
-  /// Drops the voxels whose centre is farther than radius_m from `centre`.
-  void remove_far(const Eigen::Vector3d& centre);
+  void add(const std::vector<Eigen::Vector3d>& points) { add(points, 0.0); }
+  /// The same, the scan seen after `odometer_m` of travel: every voxel a point falls in (full or not)
+  /// is marked as seen there.
+  void add(const std::vector<Eigen::Vector3d>& points, double odometer_m);
+  /// Drops the voxels whose centre is farther than radius_m from `centre`, and, when max_age_m > 0,
+  /// those last seen more than max_age_m of travel before `odometer_m`.
+  void remove_far(const Eigen::Vector3d& centre, double odometer_m = 0.0);
   void clear();
 
   /// The usable voxel nearest q: of q's voxel and its six face neighbours, the one whose mean is
@@ -80,6 +88,7 @@ class GaussianVoxelMap {
     VoxelIndex key;
     std::uint32_t count = 0;
     std::uint64_t epoch = 0;  ///< the last add() that gave it a point
+    double seen_m = 0.0;      ///< the odometer when a point last fell in it, m
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();  ///< sum of p p^T
   };

@@ -89,12 +89,15 @@ LidarFrontend::LidarFrontend(LidarFrontend&&) noexcept = default;
 LidarFrontend& LidarFrontend::operator=(LidarFrontend&&) noexcept = default;
 
 const PointCloud& LidarFrontend::deskewed(const PointCloud& scan) {
-  last_deskewed_ = config_.deskew && scan.has_time() && scans_ > 0;
+  const bool azimuth_times = dense_ && config_.dense.azimuth_times && !scan.has_time();
+  last_deskewed_ = config_.deskew && (scan.has_time() || azimuth_times) && scans_ > 0;
   if (!last_deskewed_) return scan;
   // Constant velocity over the sweep: the motion of one scan period at the last increment's rate.
   Eigen::Isometry3d sweep = sweep_motion();
   if (config_.deskew_planar_only) sweep = planar_part(sweep);
-  deskewed_ = deskew(scan, sweep, config_.sensor.scan_period_s());
+  const double period = config_.sensor.scan_period_s();
+  deskewed_ = deskew(azimuth_times ? with_azimuth_times(scan, period) : scan, sweep, period);
+  if (azimuth_times) deskewed_.time_s.clear();  // the times were ours, not the recording's
   return deskewed_;
 }
 

@@ -107,13 +107,15 @@ Fields bind_fields(LidarFrontendConfig& c) {
                          ARBOR_FIELD(l, surf_leaf_m)});
   section = "dense";
   auto& d = c.dense;
-  out.insert(out.end(), {ARBOR_FIELD(d, source_leaf_m), ARBOR_FIELD(d, map_leaf_m),
-                         ARBOR_FIELD(d, initial_threshold_m), ARBOR_FIELD(d, min_threshold_m),
-                         ARBOR_FIELD(d, min_motion_m), ARBOR_FIELD(d, min_correspondences),
-                         ARBOR_FIELD(d, step_tolerance_rad), ARBOR_FIELD(d, step_tolerance_m)});
+  out.insert(
+      out.end(),
+      {ARBOR_FIELD(d, source_leaf_m), ARBOR_FIELD(d, map_leaf_m), ARBOR_FIELD(d, initial_threshold_m),
+       ARBOR_FIELD(d, min_threshold_m), ARBOR_FIELD(d, min_motion_m), ARBOR_FIELD(d, min_correspondences),
+       ARBOR_FIELD(d, azimuth_times), ARBOR_FIELD(d, step_tolerance_rad), ARBOR_FIELD(d, step_tolerance_m)});
   section = "dense.map";
-  out.insert(out.end(), {ARBOR_FIELD(d.map, voxel_m), ARBOR_FIELD(d.map, max_points),
-                         ARBOR_FIELD(d.map, min_points), ARBOR_FIELD(d.map, radius_m)});
+  out.insert(out.end(),
+             {ARBOR_FIELD(d.map, voxel_m), ARBOR_FIELD(d.map, max_points), ARBOR_FIELD(d.map, min_points),
+              ARBOR_FIELD(d.map, radius_m), ARBOR_FIELD(d.map, max_age_m)});
   section = "dense.robust";
   out.insert(out.end(), {ARBOR_FIELD(d.robust, kernel), ARBOR_FIELD(d.robust, scale_per_median),
                          ARBOR_FIELD(d.robust, min_scale_m), ARBOR_FIELD(d.robust, max_scale_m)});
