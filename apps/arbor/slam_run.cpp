@@ -61,20 +61,24 @@ struct FrameStats {
 
 // One line per distinct problem on stderr, not one per scan: a kind (the message without its
 // numbers) is printed the 1st, 10th, 100th, ... time, with the count, and flush() prints the
-// totals of the kinds that were held back.
+// totals of the kinds that were held back, each with its last message whole (the kind alone has
+// lost its figures and the digits of sensor names).
 class WarningLog {
  public:
   void warn(std::size_t frame, const std::string& message) {
-    std::size_t& n = counts_[kind_of(message)];
-    ++n;
+    Seen& seen = counts_[kind_of(message)];
+    const std::size_t n = ++seen.count;
+    seen.last_frame = frame;
+    seen.last_message = message;
     if (n != next_print(n)) return;
     std::cerr << fmt::format("arbor: warning: frame {}: {}{}\n", frame, message,
                              n > 1 ? fmt::format(" ({} times so far)", n) : "");
   }
   void flush() const {
-    for (const auto& [kind, n] : counts_)
-      if (n > 1 && n != next_print(n))
-        std::cerr << fmt::format("arbor: warning: {} times in all: {}\n", n, kind);
+    for (const auto& [kind, seen] : counts_)
+      if (seen.count > 1 && seen.count != next_print(seen.count))
+        std::cerr << fmt::format("arbor: warning: {} times in all, the last at frame {}: {}\n", seen.count,
+                                 seen.last_frame, seen.last_message);
   }
 
  private:
@@ -89,7 +93,12 @@ class WarningLog {
       if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.') k += c;
     return k;
   }
-  std::map<std::string, std::size_t> counts_;
+  struct Seen {
+    std::size_t count = 0;
+    std::size_t last_frame = 0;
+    std::string last_message;
+  };
+  std::map<std::string, Seen> counts_;
 };
 
 struct SkipCounts {

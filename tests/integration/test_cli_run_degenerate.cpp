@@ -213,5 +213,19 @@ TEST(CliRunDegenerate, WarningsAreRateLimited) {
   EXPECT_LT(lines, 12u) << r.err;
 }
 
+// The totals line of a held-back warning carries its last message whole: its figures and the
+// digits of the sensor's name, not the message with every digit taken out (issue 18).
+TEST(CliRunDegenerate, TheTotalsOfAHeldBackWarningKeepItsFigures) {
+  const fs::path root = test::scratch_dir("cli_run_degenerate_totals");
+  const auto r = test::run_command(test::arbor_binary() + " run " + (recordings() / "os1").string() +
+                                   " --sensor hdl-64e --max-frames 15 --out " + (root / "out").string());
+  EXPECT_NE(r.exit_code, 0);  // no scan fits: nothing to run
+  const std::size_t at = r.err.find("times in all, the last at frame ");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
+  EXPECT_NE(line.find("not a hdl-64e scan"), std::string::npos) << line;
+  EXPECT_NE(line.find_first_of("0123456789", line.find("scan: ")), std::string::npos) << line;
+}
+
 }  // namespace
 }  // namespace arbor
