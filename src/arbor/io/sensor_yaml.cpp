@@ -7,6 +7,7 @@
 
 #include "arbor/io/detail/yaml_fields.hpp"
 #include "arbor/io/error.hpp"
+#include "arbor/io/ouster_metadata.hpp"
 
 namespace arbor::io {
 namespace {
@@ -102,6 +103,9 @@ frontend::SensorConfig load_sensor(const std::string& name_or_path) {
     for (const auto& n : frontend::sensor_preset_names()) list += (list.empty() ? "" : ", ") + n;
     throw FileError(name_or_path, "", "no such sensor file, and not a sensor preset (" + list + ")");
   }
+  const std::filesystem::path path(name_or_path);
+  if (path.extension() == ".json")
+    return sensor_from_ouster(read_ouster_metadata(path), path.stem().string());
   return read_sensor_config(name_or_path);
 }
 

@@ -23,7 +23,8 @@ namespace arbor::io {
 /// Reads a sensor file. Throws FileError (cannot read), FormatError (not YAML), ConfigError.
 frontend::SensorConfig read_sensor_config(const std::filesystem::path& file);
 
-/// A preset name (frontend::sensor_preset_names()) or the path of a sensor file.
+/// A preset name (frontend::sensor_preset_names()), the path of a sensor file, or the path of an
+/// Ouster metadata file (`.json`, see ouster_metadata.hpp; named after the file's stem).
 frontend::SensorConfig load_sensor(const std::string& name_or_path);
 
 /// Every field as YAML that read_sensor_config reads back to an equal config (floats are written
