@@ -26,5 +26,7 @@ Runner register_loops(CLI::App& app);
 Runner register_compare(CLI::App& app);
 /// `arbor report`: the HTML report of a run or compare directory.
 Runner register_report(CLI::App& app);
+/// `arbor sensor fit`: a sensor file estimated from a recording's scans.
+Runner register_sensor(CLI::App& app);
 
 }  // namespace arbor::cli

@@ -244,15 +244,16 @@ Runner register_compare(CLI::App& app) {
       "Dense sample of the true surfaces (PLY) to score each map against (default: world.ply in the "
       "recording folder when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
-  CLI::Option* sensor = sub->add_option("--sensor", o->sensor, "Sensor preset")->capture_default_str();
+  const auto sensor_given =
+      add_sensor_flags(*sub, o->sensor, "Sensor preset, sensor file or Ouster metadata JSON");
   sub->add_option("--frontend", o->frontend, "Front end for every mode: lego (the default) or dense")
       ->check(CLI::IsMember({"lego", "dense"}));
   o->loops.add_to(*sub);
   sub->add_option("--max-frames", o->max_frames, "Process only the first N frames (0: all)")
       ->capture_default_str();
   sub->add_flag("--report", o->report, "Also write OUT/report.html (plots, Table 1, timing, 3D map viewer)");
-  return [o, sensor] {
-    o->sensor_given = sensor->count() > 0;
+  return [o, sensor_given] {
+    o->sensor_given = sensor_given();
     return run_compare(*o);
   };
 }

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(arbor::cli::register_loops(app));
   add(arbor::cli::register_compare(app));
   add(arbor::cli::register_report(app));
+  add(arbor::cli::register_sensor(app));
 
   try {
     app.parse(argc, argv);

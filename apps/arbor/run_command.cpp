@@ -119,10 +119,10 @@ Runner register_run(CLI::App& app) {
   sub->add_option("--out", o->out, "Output directory")->required();
   sub->add_option("--config", o->config_file,
                   "Front-end config (YAML, see config/frontend/default.yaml); without it, the defaults");
-  CLI::Option* sensor =
-      sub->add_option("--sensor", o->sensor,
-                      "Sensor preset: os1-64, hdl-64e, vlp-16 (overrides the --config file's)")
-          ->capture_default_str();
+  const auto sensor_given =
+      add_sensor_flags(*sub, o->sensor,
+                       "Sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16), sensor file or Ouster metadata "
+                       "JSON (overrides the --config file's)");
   sub->add_option(
          "--frontend", o->frontend,
          "Front end: lego (LeGO-LOAM, the paper's; the default) or dense (any LiDAR, no beam table); "
@@ -149,8 +149,8 @@ Runner register_run(CLI::App& app) {
       "are skipped with a warning and get no pose; summary.json counts them under \"skipped\".\n"
       "Ctrl-C (SIGINT) stops after the current scan, writes every output for the scans so far "
       "(summary.json: \"interrupted\": true) and exits 130; a second Ctrl-C exits at once.");
-  return [o, sensor] {
-    o->sensor_given = sensor->count() > 0;
+  return [o, sensor_given] {
+    o->sensor_given = sensor_given();
     return run_command(*o);
   };
 }

@@ -18,6 +18,7 @@
 #include "arbor/io/g2o.hpp"
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/ply.hpp"
+#include "arbor/io/sensor_yaml.hpp"
 #include "arbor/io/trajectory_io.hpp"
 #include "arbor/pipeline/slam.hpp"
 #include "json_file.hpp"
@@ -252,13 +253,31 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
   if (!config_file.empty()) config = io::read_frontend_config(config_file);
   if (!frontend_kind.empty()) config.kind = frontend::frontend_kind_from_string(frontend_kind);
   if (config_file.empty() || sensor_given) {
+    // A name that is no file is a preset (an unknown one is refused listing them); a file is a
+    // sensor file or an Ouster metadata file (io::load_sensor).
+    std::error_code ec;
     try {
-      config.sensor = frontend::sensor_preset(sensor);
+      config.sensor = fs::exists(sensor, ec) ? io::load_sensor(sensor) : frontend::sensor_preset(sensor);
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError("--sensor", "", e.what());
     }
   }
   return config;
+}
+
+std::function<bool()> add_sensor_flags(CLI::App& sub, std::string& sensor, const std::string& help) {
+  auto metadata = std::make_shared<std::string>();
+  CLI::Option* preset = sub.add_option("--sensor", sensor, help)->capture_default_str();
+  CLI::Option* file =
+      sub.add_option("--sensor-metadata", *metadata,
+                     "Ouster metadata JSON (as the sensor and the Ouster SDK write it): the sensor's beams, "
+                     "columns and rate from it (instead of --sensor)")
+          ->check(CLI::ExistingFile)
+          ->excludes(preset);
+  return [&sensor, metadata, preset, file] {
+    if (file->count() > 0) sensor = *metadata;
+    return preset->count() > 0 || file->count() > 0;
+  };
 }
 
 void LoopFlags::add_to(CLI::App& sub) {

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -41,12 +42,17 @@ struct SlamRunResult {
 void check_output_dir(const std::string& flag, const std::filesystem::path& dir);
 
 /// The front end's config from --config (a YAML file; empty: the defaults) and --sensor (a preset
-/// name; it overrides the file's sensor when given on the command line, and is the sensor when
-/// there is no file) and --frontend (lego or dense; empty: the file's, else lego). io::ConfigError
-/// for an unknown preset.
+/// name, a sensor file or an Ouster metadata file; it overrides the file's sensor when given on the
+/// command line, and is the sensor when there is no file) and --frontend (lego or dense; empty: the
+/// file's, else lego). io::ConfigError for an unknown preset, io errors for a bad file.
 frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& config_file,
                                                          const std::string& sensor, bool sensor_given,
                                                          const std::string& frontend_kind = "");
+
+/// Adds --sensor (into `sensor`) and --sensor-metadata (an Ouster metadata JSON, the sensor then
+/// read from it; the two exclude each other). Call the returned function in the command's callback:
+/// it puts the metadata file into `sensor` when it was given, and says whether either flag was.
+std::function<bool()> add_sensor_flags(CLI::App& sub, std::string& sensor, const std::string& help);
 
 /// The loop-closure flags of `run` and `compare`, applied over a mode's preset.
 struct LoopFlags {

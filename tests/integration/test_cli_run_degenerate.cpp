@@ -224,6 +224,7 @@ TEST(CliRunDegenerate, TheTotalsOfAHeldBackWarningKeepItsFigures) {
   ASSERT_NE(at, std::string::npos) << r.err;
   const std::string line = r.err.substr(at, r.err.find('\n', at) - at);
   EXPECT_NE(line.find("not a hdl-64e scan"), std::string::npos) << line;
+  EXPECT_NE(line.find("arbor sensor fit"), std::string::npos) << line;  // and how to get a sensor that fits
   EXPECT_NE(line.find_first_of("0123456789", line.find("scan: ")), std::string::npos) << line;
 }
 

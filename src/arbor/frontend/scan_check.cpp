@@ -139,7 +139,9 @@ ScanCheck check_scan(const PointCloud& scan, const SensorConfig& sensor, const S
   } else if (std::string why = config.beams ? sensor_mismatch(scan, sensor, config) : std::string();
              !why.empty()) {
     c.problem = ScanProblem::WrongSensor;
-    c.message = "not a " + sensor.name + " scan: " + why;
+    c.message = "not a " + sensor.name + " scan: " + why +
+                " (`arbor sensor fit RECORDING --out sensor.yaml` fits a sensor to the recording; "
+                "`--frontend dense` needs none)";
   }
   return c;
 }

@@ -1,5 +1,6 @@
 #include "arbor/frontend/sensor_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -122,6 +123,12 @@ SensorConfig sensor_preset(const std::string& name) {
   std::string list;
   for (const auto& n : sensor_preset_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown sensor preset '" + name + "' (presets: " + list + ")");
+}
+
+int ground_rows_below_minus_3_deg(const std::vector<float>& elevation_deg) {
+  const auto n =
+      std::count_if(elevation_deg.begin(), elevation_deg.end(), [](float e) { return e <= -3.0f; });
+  return std::max(1, static_cast<int>(n));
 }
 
 }  // namespace arbor::frontend

@@ -38,6 +38,10 @@ struct SensorConfig {
 /// KITTI's car: 1.73 m, rings from the scan order), "vlp-16". Throws std::invalid_argument listing
 /// the presets for an unknown name.
 SensorConfig sensor_preset(const std::string& name);
+
+/// The ground rows of a beam table that no preset gives them for: the beams at or below -3 deg (the
+/// os1-64 preset's 28; at least 1).
+int ground_rows_below_minus_3_deg(const std::vector<float>& elevation_deg);
 std::vector<std::string> sensor_preset_names();
 
 }  // namespace arbor::frontend

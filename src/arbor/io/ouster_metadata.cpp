@@ -176,9 +176,7 @@ frontend::SensorConfig sensor_from_ouster(const OusterMetadata& m, const std::st
   s.max_range_m = static_cast<float>(max_range_of(m.product_line));
   s.use_ring_field = false;
   s.ring_from_scan_order = false;
-  s.ground_rows =
-      static_cast<int>(std::count_if(sorted.begin(), sorted.end(), [](double e) { return e <= -3.0; }));
-  s.ground_rows = std::max(s.ground_rows, 1);
+  s.ground_rows = frontend::ground_rows_below_minus_3_deg(s.elevation_deg);
   s.validate();
   return s;
 }

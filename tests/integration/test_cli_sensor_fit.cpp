@@ -1,0 +1,53 @@
+// `arbor sensor fit` end to end: a recording's own scans give a sensor file that `arbor run` then
+// takes with --sensor, and every scan fits it; a cloud of no spinning LiDAR is said to fit poorly.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "arbor/io/sensor_yaml.hpp"
+#include "test_support.hpp"
+
+namespace arbor {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(CliSensorFit, AFittedSensorFileRunsTheRecordingItCameFrom) {
+  const auto dir = test::scratch_dir("cli_sensor_fit");
+  const auto rec = dir / "rec";
+  const auto sim = test::run_command(test::arbor_binary() +
+                                     " simulate --route short --duration 2 --sensor vlp-16 "
+                                     "--format pcd --no-world --out " +
+                                     rec.string());
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const auto sensor = dir / "my-lidar.yaml";
+  const auto fit =
+      test::run_command(test::arbor_binary() + " sensor fit " + rec.string() + " --out " + sensor.string());
+  ASSERT_EQ(fit.exit_code, 0) << fit.err;
+  EXPECT_NE(fit.out.find("beams: 16"), std::string::npos) << fit.out;
+  EXPECT_NE(fit.out.find("rate: 10.0 Hz"), std::string::npos) << fit.out;
+  const frontend::SensorConfig s = io::load_sensor(sensor.string());
+  EXPECT_EQ(s.name, "my-lidar");
+  EXPECT_EQ(s.rows(), 16);
+  EXPECT_EQ(s.columns, frontend::sensor_preset("vlp-16").columns);
+
+  const auto run = test::run_command(test::arbor_binary() + " run " + rec.string() + " --sensor " +
+                                     sensor.string() + " --out " + (dir / "run").string());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  std::ifstream in(dir / "run" / "summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["skipped"]["total"], 0) << summary.dump();
+
+  const std::string bag = (test::data_dir() / "rosbag" / "luminar_pointcloud2.bag").string();
+  const auto poor = test::run_command(test::arbor_binary() + " sensor fit " + bag);
+  ASSERT_EQ(poor.exit_code, 0) << poor.err;
+  EXPECT_NE(poor.out.find("a poor fit"), std::string::npos) << poor.out;
+  EXPECT_NE(poor.out.find("--frontend dense"), std::string::npos) << poor.out;
+  const auto missing = test::run_command(test::arbor_binary() + " sensor fit " + (dir / "nothing").string());
+  EXPECT_NE(missing.exit_code, 0);
+}
+
+}  // namespace
+}  // namespace arbor
