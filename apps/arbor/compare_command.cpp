@@ -151,8 +151,9 @@ int run_compare(const CompareOptions& o) {
   const std::unique_ptr<io::ScanSource> scans = open_scan_input(o.input, o.topic);
   const io::ScanSource& seq = *scans;
   const Trajectory gt = read_ground_truth(o, seq);
-  const frontend::LidarFrontendConfig front =
+  frontend::LidarFrontendConfig front =
       frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given, o.frontend);
+  if (o.sensor_given && o.sensor == "auto") fit_auto_sensor(front, *scans, o.frontend);
   check_output_dir("--out", o.out);
   check_stamps_overlap(o, seq, gt);
   fs::path input_dir = fs::absolute(recording_dir(o.input)).lexically_normal();
@@ -245,7 +246,7 @@ Runner register_compare(CLI::App& app) {
       "recording folder when present, as `arbor simulate` writes it)");
   sub->add_option("--config", o->config_file, "Front-end config (YAML), the same for every mode");
   const auto sensor_given =
-      add_sensor_flags(*sub, o->sensor, "Sensor preset, sensor file or Ouster metadata JSON");
+      add_sensor_flags(*sub, o->sensor, "Sensor preset, sensor file, Ouster metadata JSON, or auto (fitted)");
   sub->add_option("--frontend", o->frontend, "Front end for every mode: lego (the default) or dense")
       ->check(CLI::IsMember({"lego", "dense"}));
   o->loops.add_to(*sub);

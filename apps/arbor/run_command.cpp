@@ -66,7 +66,11 @@ pipeline::SlamConfig slam_config(const RunOptions& o) {
 int run_command(const RunOptions& o) {
   check_output_dir("--out", o.out);
   const std::unique_ptr<io::ScanSource> seq = open_scan_input(o.input, o.topic);
-  const pipeline::SlamConfig config = slam_config(o);
+  pipeline::SlamConfig config = slam_config(o);
+  if (o.sensor_given && o.sensor == "auto") {
+    fit_auto_sensor(config.frontend, *seq, o.frontend);
+    config.validate();
+  }
   SlamRunOptions run;
   run.mode = o.mode;
   if (!o.loop.empty() || !o.verify.empty())
@@ -121,8 +125,8 @@ Runner register_run(CLI::App& app) {
                   "Front-end config (YAML, see config/frontend/default.yaml); without it, the defaults");
   const auto sensor_given =
       add_sensor_flags(*sub, o->sensor,
-                       "Sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16), sensor file or Ouster metadata "
-                       "JSON (overrides the --config file's)");
+                       "Sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16), sensor file, Ouster metadata "
+                       "JSON, or auto (fitted to the first scans; overrides the --config file's)");
   sub->add_option(
          "--frontend", o->frontend,
          "Front end: lego (LeGO-LOAM, the paper's; the default) or dense (any LiDAR, no beam table); "

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "arbor/frontend/scan_check.hpp"
+#include "arbor/frontend/sensor_fit.hpp"
 #include "arbor/io/cloud_stream.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
@@ -257,12 +258,40 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
     // sensor file or an Ouster metadata file (io::load_sensor).
     std::error_code ec;
     try {
-      config.sensor = fs::exists(sensor, ec) ? io::load_sensor(sensor) : frontend::sensor_preset(sensor);
+      // "auto" stands for the preset until fit_auto_sensor has the scans.
+      config.sensor = sensor == "auto"         ? frontend::sensor_preset("os1-64")
+                      : fs::exists(sensor, ec) ? io::load_sensor(sensor)
+                                               : frontend::sensor_preset(sensor);
     } catch (const std::invalid_argument& e) {
       throw io::ConfigError("--sensor", "", e.what());
     }
   }
   return config;
+}
+
+void fit_auto_sensor(frontend::LidarFrontendConfig& config, io::ScanSource& source,
+                     const std::string& frontend_kind) {
+  std::vector<PointCloud> scans;
+  for (std::size_t i = 0; i < std::min<std::size_t>(20, source.size()); ++i) scans.push_back(source.read(i));
+  frontend::SensorFit fit;
+  try {
+    fit = frontend::fit_sensor(scans);
+  } catch (const std::invalid_argument& e) {
+    throw io::ConfigError("--sensor auto", "", e.what());
+  }
+  config.sensor = fit.sensor;
+  config.sensor.name = "auto";
+  const bool poor = fit.within_fraction < 0.8;
+  if (poor && frontend_kind.empty()) config.kind = frontend::FrontendKind::Dense;
+  std::cout << fmt::format(
+      "sensor auto: {} beams ({:.2f} .. {:.2f} deg), {} columns, {:.1f} Hz, {:.2f} m up; {:.0f} % of the "
+      "points "
+      "within 0.3 beam spacings{}\n",
+      config.sensor.rows(), config.sensor.elevation_deg.front(), config.sensor.elevation_deg.back(),
+      config.sensor.columns, config.sensor.rate_hz, config.sensor.mount_height_m, 100.0 * fit.within_fraction,
+      poor ? (frontend_kind.empty() ? ": no beam table fits, so the dense front end, which needs none"
+                                    : ": no beam table fits (the LeGO front end will skip such scans)")
+           : "");
 }
 
 std::function<bool()> add_sensor_flags(CLI::App& sub, std::string& sensor, const std::string& help) {

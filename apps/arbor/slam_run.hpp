@@ -49,6 +49,13 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
                                                          const std::string& sensor, bool sensor_given,
                                                          const std::string& frontend_kind = "");
 
+/// `--sensor auto`: the front end's sensor fitted to the first 20 scans of `source`
+/// (frontend::fit_sensor), named "auto"; when they fit no spinning sensor's beams and `frontend_kind`
+/// is empty (the user chose no front end), the dense front end, which needs none. Prints what it
+/// found in one line.
+void fit_auto_sensor(frontend::LidarFrontendConfig& config, io::ScanSource& source,
+                     const std::string& frontend_kind);
+
 /// Adds --sensor (into `sensor`) and --sensor-metadata (an Ouster metadata JSON, the sensor then
 /// read from it; the two exclude each other). Call the returned function in the command's callback:
 /// it puts the metadata file into `sensor` when it was given, and says whether either flag was.

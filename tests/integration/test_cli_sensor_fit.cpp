@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -47,6 +48,25 @@ TEST(CliSensorFit, AFittedSensorFileRunsTheRecordingItCameFrom) {
   EXPECT_NE(poor.out.find("--frontend dense"), std::string::npos) << poor.out;
   const auto missing = test::run_command(test::arbor_binary() + " sensor fit " + (dir / "nothing").string());
   EXPECT_NE(missing.exit_code, 0);
+}
+
+// `--sensor auto` fits the sensor at the start of a run and writes it into the run's config.yaml;
+// on the Luminar bag, which fits no beam table, the run takes the dense front end and ends.
+TEST(CliSensorFit, SensorAutoFitsAtTheStartOfARun) {
+  const auto dir = test::scratch_dir("cli_sensor_auto");
+  const std::string bag = (test::data_dir() / "rosbag" / "luminar_pointcloud2.bag").string();
+  const auto r = test::run_command(test::arbor_binary() + " run " + bag + " --sensor auto --out " +
+                                   (dir / "luminar").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("sensor auto: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("the dense front end"), std::string::npos) << r.out;
+  std::ifstream in(dir / "luminar" / "summary.json");
+  const auto summary = nlohmann::json::parse(in);
+  EXPECT_EQ(summary["frames"], 5);
+  EXPECT_EQ(summary["frontend"], "dense");
+  std::ifstream cfg(dir / "luminar" / "config.yaml");
+  const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("name: \"auto\""), std::string::npos) << text.substr(0, 300);
 }
 
 }  // namespace
