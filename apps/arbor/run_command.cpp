@@ -125,7 +125,8 @@ Runner register_run(CLI::App& app) {
                   "Front-end config (YAML, see config/frontend/default.yaml); without it, the defaults");
   const auto sensor_given =
       add_sensor_flags(*sub, o->sensor,
-                       "Sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16), sensor file, Ouster metadata "
+                       "Sensor preset (os1-64, hdl-64e, vlp-16, os0/os1/os2-32/64/128, vlp-32c, hdl-32e, "
+                       "pandar-xt32), sensor file, Ouster metadata "
                        "JSON, or auto (fitted to the first scans; overrides the --config file's)");
   sub->add_option(
          "--frontend", o->frontend,

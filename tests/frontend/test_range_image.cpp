@@ -82,7 +82,7 @@ TEST(SensorConfig, PresetsCarryTheSimulatorsBeamTables) {
     EXPECT_EQ(sensor.max_range_m, lidar.max_range_m) << name;
   }
   EXPECT_EQ(sensor_preset_names().size(), sim::lidar_preset_names().size());
-  EXPECT_CONTAINS(test::invalid_argument_of([] { sensor_preset("hdl-32e"); }), "presets: os1-64");
+  EXPECT_CONTAINS(test::invalid_argument_of([] { sensor_preset("hdl-32"); }), "presets: os1-64");
 }
 
 TEST(SensorConfig, ValidateNamesTheBadField) {

@@ -9,6 +9,7 @@
 #include <random>
 #include <vector>
 
+#include "arbor/frontend/scan_check.hpp"
 #include "arbor/sim/route.hpp"
 #include "arbor/sim/scan_simulator.hpp"
 #include "arbor/sim/scene.hpp"
@@ -16,8 +17,8 @@
 namespace arbor::frontend {
 namespace {
 
-// Five sweeps of `sensor` driving the orchard's short route.
-std::vector<PointCloud> orchard_sweeps(const std::string& sensor) {
+// `n` sweeps of `sensor` driving the orchard's short route.
+std::vector<PointCloud> orchard_sweeps(const std::string& sensor, int n = 5) {
   static const sim::Scene scene = sim::build_scene(sim::scene_preset("orchard"));
   sim::RouteConfig route;
   route.kind = sim::RouteKind::Short;
@@ -68,6 +69,18 @@ TEST(SensorFit, WithoutRingsTheBeamsAreThePeaksOfTheElevations) {
   expect_beams_of(fit, truth, 0.05);
   EXPECT_GT(fit.within_fraction, 0.9);
   EXPECT_FALSE(fit.sensor.use_ring_field);
+}
+
+// Every preset (the datasheet ones too) is the simulator's model of the same name: its sweep passes
+// the scan check as its own sensor's and as no other table's of a different beam count.
+TEST(SensorFit, EveryPresetsSweepIsItsOwnSensorsScan) {
+  for (const std::string& name : sensor_preset_names()) {
+    const SensorConfig sensor = sensor_preset(name);
+    const PointCloud sweep = orchard_sweeps(name, 1).front();
+    EXPECT_EQ(check_scan(sweep, sensor, ScanCheckConfig{}).problem, ScanProblem::None) << name;
+    const SensorConfig other = sensor_preset(sensor.rows() == 64 ? "vlp-16" : "os1-64");
+    EXPECT_EQ(check_scan(sweep, other, ScanCheckConfig{}).problem, ScanProblem::WrongSensor) << name;
+  }
 }
 
 TEST(SensorFit, CloudsOfNoSpinningLidarFitPoorlyAndEmptyOnesAreRefused) {

@@ -341,8 +341,7 @@ TEST(FrontendYaml, ValuesTheConfigsRejectNameTheKeyAndLine) {
 TEST(FrontendYaml, BadSensorFilesAndSyntaxErrors) {
   const Failure missing = failure_of("sensor: nowhere.yaml\n");
   EXPECT_EQ(missing.where, "key sensor (line 1)");
-  EXPECT_CONTAINS(missing.what,
-                  "not a sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16) and no such sensor file");
+  EXPECT_CONTAINS(missing.what, "not a sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16, os0-32,");
   EXPECT_CONTAINS(missing.what, "nowhere.yaml");
 
   const fs::path dir = test::scratch_dir("frontend_yaml_bad_sensor");

@@ -86,10 +86,10 @@ TEST(SensorYaml, MissingOrUnreadableFilesAreFileErrors) {
   EXPECT_THROW(read_sensor_config(dir / "nope.yaml"), FileError);
   EXPECT_THROW(read_sensor_config(dir), FileError);
   try {
-    load_sensor("os1-128");
+    load_sensor("os1-256");
     FAIL() << "no error";
   } catch (const FileError& e) {
-    EXPECT_CONTAINS(e.what(), "not a sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16)");
+    EXPECT_CONTAINS(e.what(), "not a sensor preset (os1-64, os1-64-2048, hdl-64e, vlp-16, os0-32,");
   }
 }
 

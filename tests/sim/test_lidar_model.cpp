@@ -63,8 +63,8 @@ TEST(LidarModel, Vlp16Is16BeamsTwoDegreesApart) {
 }
 
 TEST(LidarModel, UnknownPresetListsThePresets) {
-  const std::string what = invalid_argument_of([] { lidar_preset("os2-128"); });
-  EXPECT_CONTAINS(what, "os2-128");
+  const std::string what = invalid_argument_of([] { lidar_preset("os3-128"); });
+  EXPECT_CONTAINS(what, "os3-128");
   for (const auto& name : lidar_preset_names()) EXPECT_CONTAINS(what, name);
 }
 

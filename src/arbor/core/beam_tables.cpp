@@ -45,4 +45,20 @@ std::vector<float> hdl_64e_elevation_deg() {
 
 std::vector<float> vlp_16_elevation_deg() { return uniform_beams(16, -15.0f, 15.0f); }
 
+std::vector<float> ouster_uniform_elevation_deg(int product_line, int beams) {
+  const float half = product_line == 0 ? 45.0f : product_line == 2 ? 11.25f : 22.5f;
+  return uniform_beams(beams, -half, half);
+}
+
+std::vector<float> vlp_32c_elevation_deg() {
+  // Velodyne's VLP-32C user manual, the vertical angle of each laser, sorted bottom to top.
+  return {-25.0f, -15.639f, -11.31f, -8.843f, -7.254f, -6.148f, -5.333f, -4.667f, -4.0f,   -3.667f, -3.333f,
+          -3.0f,  -2.667f,  -2.333f, -2.0f,   -1.667f, -1.333f, -1.0f,   -0.667f, -0.333f, 0.0f,    0.333f,
+          0.667f, 1.0f,     1.333f,  1.667f,  2.333f,  3.333f,  4.667f,  7.0f,    10.333f, 15.0f};
+}
+
+std::vector<float> hdl_32e_elevation_deg() { return uniform_beams(32, -30.67f, 10.67f); }
+
+std::vector<float> pandar_xt32_elevation_deg() { return uniform_beams(32, -16.0f, 15.0f); }
+
 }  // namespace arbor

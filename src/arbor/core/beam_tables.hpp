@@ -19,4 +19,19 @@ std::vector<float> hdl_64e_elevation_deg();
 /// Velodyne VLP-16: 16 beams 2 deg apart over +-15 deg.
 std::vector<float> vlp_16_elevation_deg();
 
+/// Ouster's uniform beam spacing over the vertical field of view of its product line, as its
+/// datasheets give it (rev 6 / rev 7): OS0 90 deg, OS1 45 deg, OS2 22.5 deg, centred on the horizon;
+/// `beams` is 32, 64 or 128. (OS1 with 64 beams is os1_64_elevation_deg.)
+std::vector<float> ouster_uniform_elevation_deg(int product_line, int beams);
+
+/// Velodyne VLP-32C (Ultra Puck): 32 uneven angles from -25 to +15 deg, dense near the horizon
+/// (its user manual's table of laser angles).
+std::vector<float> vlp_32c_elevation_deg();
+
+/// Velodyne HDL-32E: 32 beams 4/3 deg apart from -30.67 to +10.67 deg (its user manual).
+std::vector<float> hdl_32e_elevation_deg();
+
+/// Hesai PandarXT32: 32 beams 1 deg apart from -16 to +15 deg (its user manual).
+std::vector<float> pandar_xt32_elevation_deg();
+
 }  // namespace arbor

@@ -55,6 +55,43 @@ SensorConfig vlp_16() {
   return c;
 }
 
+// The other common sensors, as the simulator's models of them (sim/lidar_model.cpp: the beams of
+// core/beam_tables.cpp, the columns and range limits of their datasheets), 1 m above the ground as
+// on the paper's robot, the ground rows the beams at or below -3 deg. Ouster's and Hesai's drivers
+// number their rings from the top beam, so those take the row from the elevation; Velodyne's driver
+// numbers them from the bottom, as ArborSLAM does.
+SensorConfig datasheet_preset(const std::string& name) {
+  SensorConfig c;
+  c.name = name;
+  c.mount_height_m = 1.0f;
+  if (name == "vlp-32c") {
+    c.elevation_deg = vlp_32c_elevation_deg();
+    c.columns = 1800;
+    c.min_range_m = 0.5f;
+    c.max_range_m = 200.0f;
+  } else if (name == "hdl-32e") {
+    c.elevation_deg = hdl_32e_elevation_deg();
+    c.columns = 2170;
+    c.min_range_m = 1.0f;
+    c.max_range_m = 100.0f;
+  } else if (name == "pandar-xt32") {
+    c.elevation_deg = pandar_xt32_elevation_deg();
+    c.columns = 2000;
+    c.min_range_m = 0.05f;
+    c.max_range_m = 120.0f;
+    c.use_ring_field = false;
+  } else {  // osL-N
+    const int line = name[2] - '0';
+    c.elevation_deg = ouster_uniform_elevation_deg(line, std::stoi(name.substr(4)));
+    c.columns = 1024;
+    c.min_range_m = line == 2 ? 0.8f : 0.3f;
+    c.max_range_m = line == 0 ? 50.0f : line == 2 ? 240.0f : 120.0f;
+    c.use_ring_field = false;
+  }
+  c.ground_rows = ground_rows_below_minus_3_deg(c.elevation_deg);
+  return c;
+}
+
 [[noreturn]] void invalid(const std::string& field, const std::string& why) {
   throw std::invalid_argument(field + ": " + why);
 }
@@ -113,13 +150,20 @@ void SensorConfig::validate() const {
   }
 }
 
-std::vector<std::string> sensor_preset_names() { return {"os1-64", "os1-64-2048", "hdl-64e", "vlp-16"}; }
+std::vector<std::string> sensor_preset_names() {
+  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",    "os1-32",
+          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32"};
+}
 
 SensorConfig sensor_preset(const std::string& name) {
   if (name == "os1-64") return os1_64(1024);
   if (name == "os1-64-2048") return os1_64(2048);
   if (name == "hdl-64e") return hdl_64e();
   if (name == "vlp-16") return vlp_16();
+  if (name.rfind("os", 0) == 0 || name == "vlp-32c" || name == "hdl-32e" || name == "pandar-xt32") {
+    for (const std::string& n : sensor_preset_names())
+      if (n == name) return datasheet_preset(name);
+  }
   std::string list;
   for (const auto& n : sensor_preset_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown sensor preset '" + name + "' (presets: " + list + ")");

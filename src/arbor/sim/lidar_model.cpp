@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "arbor/core/beam_tables.hpp"
 
@@ -108,13 +109,52 @@ double LidarModel::column_azimuth_rad(int column) const {
   return kPi - 2.0 * kPi * static_cast<double>(column) / static_cast<double>(columns);
 }
 
-std::vector<std::string> lidar_preset_names() { return {"os1-64", "os1-64-2048", "hdl-64e", "vlp-16"}; }
+namespace {
+
+// The other common sensors, from their datasheets: beams (core/beam_tables.cpp), columns at 10 Hz,
+// range limits and range noise.
+LidarModel datasheet(const std::string& name, std::vector<float> elevation, int columns, float min_m,
+                     float max_m, float noise_m) {
+  LidarModel m;
+  m.name = name;
+  m.elevation_deg = std::move(elevation);
+  m.columns = columns;
+  m.rate_hz = 10.0f;
+  m.min_range_m = min_m;
+  m.max_range_m = max_m;
+  m.range_noise_sigma_m = noise_m;
+  return m;
+}
+
+// Ouster OSn-beams other than OS1-64: 1024 columns (the default lidar_mode 1024x10), OS0 to 50 m,
+// OS1 to 120 m, OS2 from 0.8 to 240 m; Ouster rates their precision at 1-5 cm: 2.5 cm as the OS1's.
+LidarModel ouster(int line, int beams) {
+  const float max_m = line == 0 ? 50.0f : line == 2 ? 240.0f : 120.0f;
+  return datasheet("os" + std::to_string(line) + "-" + std::to_string(beams),
+                   ouster_uniform_elevation_deg(line, beams), 1024, line == 2 ? 0.8f : 0.3f, max_m, 0.025f);
+}
+
+}  // namespace
+
+std::vector<std::string> lidar_preset_names() {
+  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",    "os1-32",
+          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32"};
+}
 
 LidarModel lidar_preset(const std::string& name) {
   if (name == "os1-64") return os1_64(1024);
   if (name == "os1-64-2048") return os1_64(2048);
   if (name == "hdl-64e") return hdl_64e();
   if (name == "vlp-16") return vlp_16();
+  for (const int line : {0, 1, 2})
+    for (const int beams : {32, 64, 128})
+      if (name == "os" + std::to_string(line) + "-" + std::to_string(beams) && name != "os1-64")
+        return ouster(line, beams);
+  // VLP-32C: 0.2 deg steps at 10 Hz, 200 m, +-3 cm; HDL-32E: about 2,170 firings a turn at 10 Hz,
+  // 100 m, < 2 cm; PandarXT32: 0.18 deg steps at 10 Hz, 0.05-120 m, +-1 cm.
+  if (name == "vlp-32c") return datasheet(name, vlp_32c_elevation_deg(), 1800, 0.5f, 200.0f, 0.03f);
+  if (name == "hdl-32e") return datasheet(name, hdl_32e_elevation_deg(), 2170, 1.0f, 100.0f, 0.02f);
+  if (name == "pandar-xt32") return datasheet(name, pandar_xt32_elevation_deg(), 2000, 0.05f, 120.0f, 0.01f);
   std::string list;
   for (const auto& n : lidar_preset_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown LiDAR preset '" + name + "' (presets: " + list + ")");
