@@ -153,7 +153,7 @@ int run_compare(const CompareOptions& o) {
   const Trajectory gt = read_ground_truth(o, seq);
   frontend::LidarFrontendConfig front =
       frontend_config_from_flags(o.config_file, o.sensor, o.sensor_given, o.frontend);
-  if (o.sensor_given && o.sensor == "auto") fit_auto_sensor(front, *scans, o.frontend);
+  if (front.sensor_auto) fit_auto_sensor(front, *scans, o.frontend);
   check_output_dir("--out", o.out);
   check_stamps_overlap(o, seq, gt);
   fs::path input_dir = fs::absolute(recording_dir(o.input)).lexically_normal();

@@ -67,7 +67,7 @@ int run_command(const RunOptions& o) {
   check_output_dir("--out", o.out);
   const std::unique_ptr<io::ScanSource> seq = open_scan_input(o.input, o.topic);
   pipeline::SlamConfig config = slam_config(o);
-  if (o.sensor_given && o.sensor == "auto") {
+  if (config.frontend.sensor_auto) {
     fit_auto_sensor(config.frontend, *seq, o.frontend);
     config.validate();
   }

@@ -253,6 +253,7 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
   frontend::LidarFrontendConfig config;
   if (!config_file.empty()) config = io::read_frontend_config(config_file);
   if (!frontend_kind.empty()) config.kind = frontend::frontend_kind_from_string(frontend_kind);
+  if (sensor_given) config.sensor_auto = sensor == "auto";
   if (config_file.empty() || sensor_given) {
     // A name that is no file is a preset (an unknown one is refused listing them); a file is a
     // sensor file or an Ouster metadata file (io::load_sensor).
@@ -281,6 +282,7 @@ void fit_auto_sensor(frontend::LidarFrontendConfig& config, io::ScanSource& sour
   }
   config.sensor = fit.sensor;
   config.sensor.name = "auto";
+  config.sensor_auto = false;
   const bool poor = fit.within_fraction < 0.8;
   if (poor && frontend_kind.empty()) config.kind = frontend::FrontendKind::Dense;
   std::cout << fmt::format(

@@ -49,7 +49,8 @@ frontend::LidarFrontendConfig frontend_config_from_flags(const std::string& conf
                                                          const std::string& sensor, bool sensor_given,
                                                          const std::string& frontend_kind = "");
 
-/// `--sensor auto`: the front end's sensor fitted to the first 20 scans of `source`
+/// `--sensor auto` or `sensor: auto` (config.sensor_auto): the front end's sensor fitted to the first
+/// 20 scans of `source`
 /// (frontend::fit_sensor), named "auto"; when they fit no spinning sensor's beams and `frontend_kind`
 /// is empty (the user chose no front end), the dense front end, which needs none. Prints what it
 /// found in one line.

@@ -4,8 +4,10 @@
 # (src/arbor/frontend/*.hpp say more about each); every run writes its effective config as
 # config.yaml next to summary.json, which reads back to the same run.
 
-# A preset (os1-64, os1-64-2048, hdl-64e, vlp-16), the path of a sensor file (relative to this
-# file, see config/sensors/), or an inline map of sensor keys. `arbor run --sensor` overrides it.
+# A preset (os1-64, os1-64-2048, hdl-64e, vlp-16, os0/os1/os2-32/64/128, vlp-32c, hdl-32e,
+# pandar-xt32), the path of a sensor file (relative to this file, see config/sensors/) or of an
+# Ouster metadata JSON, an inline map of sensor keys, or auto (fitted to the recording's first
+# scans when the run starts; see `arbor sensor fit`). `arbor run --sensor` overrides it.
 sensor: os1-64
 
 frontend: lego                # lego (LeGO-LOAM, the paper's; needs the beam table) or dense (any LiDAR: see dense below)

@@ -56,6 +56,11 @@ pipeline::SlamConfig slam_config_of(const NodeParams& p) {
     }
   }
   if (!p.frontend.empty()) config.frontend.kind = frontend::frontend_kind_from_string(p.frontend);
+  if (config.frontend.sensor_auto && p.sensor.empty())
+    throw io::ConfigError(
+        p.config_file, "key sensor",
+        "auto is for recordings (arbor run): fit the sensor once with `arbor sensor fit` and give "
+        "the node that file");
   // A live topic: loop closure on its own thread, each correction applied as soon as it is ready;
   // a callback never waits for it.
   config.schedule.live = true;

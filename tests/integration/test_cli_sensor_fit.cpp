@@ -67,6 +67,20 @@ TEST(CliSensorFit, SensorAutoFitsAtTheStartOfARun) {
   std::ifstream cfg(dir / "luminar" / "config.yaml");
   const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("name: \"auto\""), std::string::npos) << text.substr(0, 300);
+
+  // The same from a config file's `sensor: auto`; the run's config.yaml then holds the fit, which
+  // runs the recording again as it is.
+  const auto cfg_file = dir / "auto.yaml";
+  test::write_text(cfg_file, "sensor: auto\nfrontend: dense\n");
+  const auto from_file = test::run_command(test::arbor_binary() + " run " + bag + " --config " +
+                                           cfg_file.string() + " --out " + (dir / "from_file").string());
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  EXPECT_NE(from_file.out.find("sensor auto: "), std::string::npos) << from_file.out;
+  const auto again =
+      test::run_command(test::arbor_binary() + " run " + bag + " --config " +
+                        (dir / "from_file" / "config.yaml").string() + " --out " + (dir / "again").string());
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(again.out.find("sensor auto: "), std::string::npos) << again.out;  // no second fit
 }
 
 }  // namespace

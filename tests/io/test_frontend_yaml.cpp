@@ -212,6 +212,15 @@ TEST(FrontendYaml, ShippedKittiFileIsTheHdl64eWithDefaults) {
             "");
 }
 
+// `sensor: auto` leaves the sensor to be fitted by the run; any other sensor value is read at once.
+TEST(FrontendYaml, SensorAutoIsLeftToTheRun) {
+  const LidarFrontendConfig c = read_text("sensor: auto\n");
+  EXPECT_TRUE(c.sensor_auto);
+  EXPECT_EQ(join(frontend_config_differences(c, {})), "sensor (auto) ");  // join ends each key with a space
+  EXPECT_FALSE(read_text("sensor: vlp-32c\n").sensor_auto);
+  EXPECT_EQ(read_text("sensor: vlp-32c\n").sensor.rows(), 32);
+}
+
 TEST(FrontendYaml, KeysLeftOutKeepTheirDefaults) {
   EXPECT_EQ(join(frontend_config_differences(read_text(""), {})), "");
   EXPECT_EQ(join(frontend_config_differences(read_text("# only a comment\n"), {})), "");

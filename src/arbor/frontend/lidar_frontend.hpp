@@ -34,6 +34,9 @@ FrontendKind frontend_kind_from_string(const std::string& name);
 struct LidarFrontendConfig {
   FrontendKind kind = FrontendKind::Lego;
   SensorConfig sensor = sensor_preset("os1-64");
+  /// `sensor: auto` (or `--sensor auto`): the run fits the sensor to its first scans before it
+  /// starts (frontend::fit_sensor), and this is false again with `sensor` the fit.
+  bool sensor_auto = false;
   ProjectionConfig projection;
   GroundConfig ground;
   SegmentationConfig segmentation;

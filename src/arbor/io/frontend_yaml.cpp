@@ -176,7 +176,7 @@ frontend::SensorConfig read_sensor(const std::filesystem::path& file, const YAML
     throw ConfigError(file, detail::where_of("sensor", mark),
                       "not a sensor preset (" + presets + ") and no such sensor file: " + path.string());
   }
-  return read_sensor_config(path);
+  return load_sensor(path.string());  // a sensor file, or an Ouster metadata file (.json)
 }
 
 /// The identifier of `names` that `text` mentions first as a whole word, or "" for none.
@@ -253,7 +253,13 @@ frontend::LidarFrontendConfig read_frontend_config(const std::filesystem::path& 
   Fields fields = bind_fields(config);
   detail::MapApplier applier = detail::make_applier(file, fields, {"sensor"}, ReadValue{});
   applier.apply(root, "");
-  if (applier.has("sensor")) config.sensor = read_sensor(file, root["sensor"], applier.mark_of("sensor"));
+  if (applier.has("sensor")) {
+    const YAML::Node node = root["sensor"];
+    if (node.IsScalar() && node.Scalar() == "auto")
+      config.sensor_auto = true;
+    else
+      config.sensor = read_sensor(file, node, applier.mark_of("sensor"));
+  }
   validate(config, fields, applier, file);
   return config;
 }
@@ -277,6 +283,7 @@ void write_frontend_config(const std::filesystem::path& file, const frontend::Li
 std::vector<std::string> frontend_config_differences(const frontend::LidarFrontendConfig& a,
                                                      const frontend::LidarFrontendConfig& b) {
   std::vector<std::string> keys;
+  if (a.sensor_auto != b.sensor_auto) keys.push_back("sensor (auto)");
   for (const std::string& k : sensor_config_differences(a.sensor, b.sensor)) keys.push_back("sensor." + k);
   LidarFrontendConfig ca = a, cb = b;
   for (const std::string& k : detail::differing_keys(bind_fields(ca), bind_fields(cb))) keys.push_back(k);
