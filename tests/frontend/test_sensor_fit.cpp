@@ -25,7 +25,7 @@ std::vector<PointCloud> orchard_sweeps(const std::string& sensor, int n = 5) {
   const sim::RobotPath path(sim::route_waypoints(route.kind, scene.layout), route, scene.world.terrain(), 1);
   const sim::ScanSimulator simulator(scene.world, sim::lidar_preset(sensor), {1, 0});
   std::vector<PointCloud> scans;
-  for (int k = 0; k < 5; ++k)
+  for (int k = 0; k < n; ++k)
     scans.push_back(simulator.simulate(path, 0.1 * k, static_cast<std::uint64_t>(k)));
   return scans;
 }

@@ -70,8 +70,9 @@ TEST(ScanSimulator, BeamPatternMatchesEveryPreset) {
     const auto low_rings = static_cast<std::size_t>(
         std::count_if(m.elevation_deg.begin(), m.elevation_deg.end(), [](float e) { return e <= 22.5f; }));
     ASSERT_GE(cloud.size(), low_rings * static_cast<std::size_t>(m.columns)) << name;
-    if (low_rings == m.rings())
+    if (low_rings == m.rings()) {
       ASSERT_EQ(cloud.size(), m.rings() * static_cast<std::size_t>(m.columns)) << name;
+    }
     std::vector<double> sum(m.rings(), 0.0), worst(m.rings(), 0.0);
     std::vector<int> count(m.rings(), 0);
     for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -83,7 +84,9 @@ TEST(ScanSimulator, BeamPatternMatchesEveryPreset) {
       worst[r] = std::max(worst[r], std::abs(e - static_cast<double>(m.elevation_deg[r])));
     }
     for (std::size_t r = 0; r < m.rings(); ++r) {
-      if (m.elevation_deg[r] <= 22.5f) EXPECT_EQ(count[r], m.columns) << name << " ring " << r;
+      if (m.elevation_deg[r] <= 22.5f) {
+        EXPECT_EQ(count[r], m.columns) << name << " ring " << r;
+      }
       if (count[r] == 0) continue;
       EXPECT_NEAR(sum[r] / count[r], m.elevation_deg[r], 0.01) << name << " ring " << r;
       EXPECT_LT(worst[r], 0.01) << name << " ring " << r;
