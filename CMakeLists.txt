@@ -53,6 +53,11 @@ find_package(PNG REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(GEOGRAPHICLIB REQUIRED IMPORTED_TARGET geographiclib)
+# ROS 2 bags without ROS 2: MCAP chunks (zstd, lz4, CRC32 from zlib) and rosbag2's SQLite storage.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
 include(cmake/ArborRos.cmake)  # optional ROS1: ARBOR_WITH_ROS -> ARBOR_HAVE_ROS
 
 # Test data lives beside the repository (../shared/data); ARBOR_DATA_DIR in the environment overrides it.
@@ -64,6 +69,7 @@ add_subdirectory(apps/arbor)
 if(ARBOR_HAVE_ROS)
   target_link_libraries(arbor PRIVATE arbor::ros)  # bag input for run/compare/info/simulate
 endif()
+target_link_libraries(arbor PRIVATE arbor::ros2)  # ROS 2 bags: always (no ROS 2 needed)
 
 if(ARBOR_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,8 @@ arbor_test(registration DEPS arbor::registration arbor::io arbor::sim arbor::fro
 arbor_test(pipeline DEPS arbor::pipeline arbor::sim arbor::eval)
 arbor_test(integration DEPS arbor::io arbor::eval arbor::sim nlohmann_json::nlohmann_json)
 arbor_test(report DEPS arbor_report arbor::io nlohmann_json::nlohmann_json)
+arbor_test(ros2 DEPS arbor::ros2 arbor::io arbor::sim)  # ROS 2 bags: real files, round trips, the CLI
+add_dependencies(test_ros2 arbor)
 if(ARBOR_HAVE_ROS)  # bag input: decoding, round trips, and the CLI on bags (tests/ros/test_cli_bag.cpp)
   arbor_test(ros DEPS arbor::ros arbor::io arbor::sim)
   add_dependencies(test_ros arbor)

@@ -1,4 +1,4 @@
-// `arbor info`: what a point cloud, a scan directory, a ROS1 bag or a trajectory file holds.
+// `arbor info`: what a point cloud, a scan directory, a ROS 1 or ROS 2 bag or a trajectory file holds.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +12,9 @@
 #include "arbor/io/point_cloud_io.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "arbor/ros2/bag2.hpp"
+#include "arbor/ros2/bag2_scans.hpp"
+#include "arbor/ros2/point_cloud2_cdr.hpp"
 #include "commands.hpp"
 #include "scan_input.hpp"
 #ifdef ARBOR_HAVE_ROS
@@ -59,6 +62,50 @@ std::string describe_trajectory(const Trajectory& t) {
   return s + (t.has_orientation ? "\n" : "  (positions only)\n");
 }
 
+// "x float32 @0, ...; point_step 48, 64 x 1024" of a PointCloud2 layout (ROS 1's or ROS 2's fields).
+template <class Fields, class TypeName>
+std::string describe_fields(const Fields& fields, TypeName type_name, std::uint32_t point_step,
+                            std::uint32_t height, std::uint32_t width) {
+  std::string s;
+  for (const auto& f : fields)
+    s += fmt::format("{}{} {}{} @{}", s.empty() ? "" : ", ", f.name, type_name(f),
+                     f.count > 1 ? fmt::format("[{}]", f.count) : std::string(), f.offset);
+  return fmt::format("    fields: {}; point_step {}, {} x {}\n", s, point_step, height, width);
+}
+
+// The bag's storage, compression, topics, types and counts; for a PointCloud2 topic the first
+// message's layout, and the first cloud of the first of them decoded.
+std::string describe_bag2(const std::string& path) {
+  const ros2::Bag2 bag(path);
+  const std::vector<ros2::Bag2Topic> topics = bag.topics();
+  const auto plural = [](std::size_t n, const char* word) {
+    return fmt::format("{} {}{}", n, word, n == 1 ? "" : "s");
+  };
+  std::string s = fmt::format("ROS 2 bag ({}, {}): {}, {}, {}, {:.3f} .. {:.3f} s ({:.3f} s)\n",
+                              bag.storage(), bag.compression(), plural(bag.files().size(), "file"),
+                              plural(topics.size(), "topic"), plural(bag.message_count(), "message"),
+                              bag.start_s(), bag.end_s(), bag.end_s() - bag.start_s());
+  std::string first_cloud_topic;
+  for (const ros2::Bag2Topic& t : topics) {
+    s += fmt::format("  {}  {}  {} messages ({})\n", t.name, t.type, t.messages, t.serialization_format);
+    if (t.type != ros2::kPointCloud2Type || t.messages == 0) continue;
+    if (first_cloud_topic.empty()) first_cloud_topic = t.name;
+    const ros2::Bag2MessageRef first = bag.messages(t.name).front();
+    const std::vector<std::uint8_t> bytes = bag.read(first);
+    const io::PointCloud2View v =
+        ros2::parse_point_cloud2(bytes.data(), bytes.size(), bag.file_of(first), t.name);
+    s += describe_fields(
+        v.fields, [](const io::PointField& f) { return io::point_field_type_name(f.datatype); }, v.point_step,
+        v.height, v.width);
+  }
+  if (!first_cloud_topic.empty()) {
+    const ros2::Bag2Scans scans(path, first_cloud_topic);
+    s += scans.describe() + "\n";
+    s += "first scan of " + first_cloud_topic + ": " + describe_cloud(scans.read(0));
+  }
+  return s;
+}
+
 #ifdef ARBOR_HAVE_ROS
 // Topics, types and counts from the index; for PointCloud2 topics the first message's layout, and
 // the first cloud of the first of them decoded (which checks the layout is one arbor reads).
@@ -72,11 +119,8 @@ std::string describe_bag(const std::string& path) {
     s += fmt::format("  {}  {}  {} messages\n", t.topic, t.type, t.messages);
     if (t.type != ros::kPointCloud2Type || t.fields.empty()) continue;
     if (first_cloud_topic.empty()) first_cloud_topic = t.topic;
-    std::string fields;
-    for (const ros::PointFieldInfo& f : t.fields)
-      fields += fmt::format("{}{} {}{} @{}", fields.empty() ? "" : ", ", f.name, f.type,
-                            f.count > 1 ? fmt::format("[{}]", f.count) : std::string(), f.offset);
-    s += fmt::format("    fields: {}; point_step {}, {} x {}\n", fields, t.point_step, t.height, t.width);
+    s += describe_fields(
+        t.fields, [](const ros::PointFieldInfo& f) { return f.type; }, t.point_step, t.height, t.width);
   }
   if (!first_cloud_topic.empty()) {
     const ros::BagScans scans(path, first_cloud_topic);
@@ -90,7 +134,9 @@ std::string describe_bag(const std::string& path) {
 int run_info(const std::string& path, const std::string& kind) {
   namespace fs = std::filesystem;
   std::string out = path + "\n";
-  if (fs::is_directory(path)) {
+  if (ros2::is_bag2(path)) {
+    out += describe_bag2(path);
+  } else if (fs::is_directory(path)) {
     const io::ScanSequence seq(path);
     out += fmt::format("scan sequence: {} scans, {} .. {}\n", seq.size(), seq.path(0).filename().string(),
                        seq.path(seq.size() - 1).filename().string());
@@ -124,10 +170,10 @@ int run_info(const std::string& path, const std::string& kind) {
 Runner register_info(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   auto kind = std::make_shared<std::string>("auto");
-  auto* sub =
-      app.add_subcommand("info",
-                         "Describe a point cloud (.bin/.pcd/.ply), a scan directory, a ROS1 bag, or a "
-                         "trajectory (KITTI/TUM) or GNSS file; validates it fully");
+  auto* sub = app.add_subcommand(
+      "info",
+      "Describe a point cloud (.bin/.pcd/.ply), a scan directory, a ROS 1 or ROS 2 bag, or a "
+      "trajectory (KITTI/TUM) or GNSS file; validates it fully");
   sub->add_option("path", *path, "File or directory")->required()->check(CLI::ExistingPath);
   sub->add_option("--kind", *kind, "auto, or gnss for a GNSS CSV / NMEA log")
       ->check(CLI::IsMember({"auto", "gnss"}))

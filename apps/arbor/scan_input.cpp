@@ -6,6 +6,8 @@
 
 #include "arbor/io/error.hpp"
 #include "arbor/io/scan_sequence.hpp"
+#include "arbor/ros2/bag2.hpp"
+#include "arbor/ros2/bag2_scans.hpp"
 #ifdef ARBOR_HAVE_ROS
 #include "arbor/ros/bag_reader.hpp"
 #endif
@@ -23,14 +25,16 @@ bool is_bag_file(const fs::path& input) {
 
 std::unique_ptr<io::ScanSource> open_scan_input(const fs::path& input, const std::string& topic) {
   std::error_code ec;
+  if (ros2::is_bag2(input)) return std::make_unique<ros2::Bag2Scans>(input, topic);
   if (fs::is_directory(input, ec)) {
     if (!topic.empty())
-      throw io::ConfigError("--topic", "", "is for a ROS1 bag; " + input.string() + " is a directory");
+      throw io::ConfigError("--topic", "", "is for a bag; " + input.string() + " is a scan directory");
     return std::make_unique<io::ScanSequence>(input);
   }
   if (!fs::exists(input, ec)) throw io::FileError(input, "", "does not exist");
   if (!is_bag_file(input)) {
-    throw io::FileError(input, "", "is neither a scan directory nor a ROS1 bag (.bag)");
+    throw io::FileError(
+        input, "", "is neither a scan directory nor a bag (ROS 1 .bag; ROS 2 .mcap, .db3 or its directory)");
   }
 #ifdef ARBOR_HAVE_ROS
   return std::make_unique<ros::BagScans>(input, topic);
@@ -41,7 +45,10 @@ std::unique_ptr<io::ScanSource> open_scan_input(const fs::path& input, const std
 
 fs::path recording_dir(const fs::path& input) {
   std::error_code ec;
-  if (fs::is_directory(input, ec)) return input;
+  // A ROS 2 bag directory sits inside its recording (`arbor simulate --format mcap` writes scans/).
+  const bool bag_dir =
+      fs::is_directory(input, ec) && ros2::is_bag2(input) && !fs::exists(input / "poses.txt", ec);
+  if (fs::is_directory(input, ec) && !bag_dir) return input;
   const fs::path parent = input.parent_path();
   return parent.empty() ? fs::path(".") : parent;
 }

@@ -19,6 +19,7 @@
 #include "arbor/io/png.hpp"
 #include "arbor/io/scene_yaml.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "arbor/ros2/bag2_writer.hpp"
 #include "arbor/sim/gnss_sim.hpp"
 #include "arbor/sim/lidar_model.hpp"
 #include "arbor/sim/route.hpp"
@@ -54,14 +55,14 @@ struct SimulateOptions {
 // A run never mixes its files with an earlier recording's: an existing sequence is kept unless
 // --force says otherwise.
 void prepare_output(const fs::path& out, bool force) {
-  for (const char* marker : {"velodyne", "pcd", "scans.bag", "poses.txt", "times.txt"}) {
+  for (const char* marker : {"velodyne", "pcd", "scans.bag", "scans", "poses.txt", "times.txt"}) {
     if (fs::exists(out / marker) && !force)
       throw io::FileError(out, "",
                           std::string("already holds a recording (") + marker +
                               "); choose another --out or pass --force to replace it");
   }
   if (force) {
-    for (const char* stale : {"velodyne", "pcd", "scans.bag"}) fs::remove_all(out / stale);
+    for (const char* stale : {"velodyne", "pcd", "scans.bag", "scans"}) fs::remove_all(out / stale);
   }
   fs::create_directories(out);
 }
@@ -113,6 +114,17 @@ std::unique_ptr<NoBagWriter> open_bag_writer(const SimulateOptions& o, const fs:
   return nullptr;
 }
 #endif
+
+/// --format mcap|db3: a ROS 2 bag directory scans/ (rosbag2's layout), topic /points; MCAP in zstd
+/// chunks. Its files appear once every scan is in.
+std::unique_ptr<ros2::Bag2Writer> open_bag2_writer(const SimulateOptions& o, const fs::path& out) {
+  if (o.format != "mcap" && o.format != "db3") return nullptr;
+  ros2::Bag2WriterConfig config;
+  config.storage = o.format == "mcap" ? ros2::Bag2Storage::Mcap : ros2::Bag2Storage::Sqlite3;
+  config.layout =
+      o.bag_layout == "velodyne" ? io::PointCloud2Layout::Velodyne : io::PointCloud2Layout::Ouster;
+  return std::make_unique<ros2::Bag2Writer>(out / "scans", config);
+}
 
 // --route-file: the recorded drive, centred in the scene's plot, the plot grown to hold it with a
 // margin, and a road cleared along it (the drive crosses rows wherever the recording turned).
@@ -186,6 +198,7 @@ int run_simulate(const SimulateOptions& o) {
   if (o.format == "bin" || o.format == "both") fs::create_directories(out / "velodyne");
   if (o.format == "pcd" || o.format == "both") fs::create_directories(out / "pcd");
   const auto bag = open_bag_writer(o, out);
+  const auto bag2 = open_bag2_writer(o, out);
 
   Trajectory gt;
   Progress progress("simulate", scans);
@@ -197,11 +210,13 @@ int run_simulate(const SimulateOptions& o) {
     points += scan.size();
     write_scan(out, o.format, i, scan);
     if (bag) bag->write(scan);
+    if (bag2) bag2->write(scan);
     gt.stamps_s.push_back(t);
     gt.poses.push_back(path.pose(t));
     progress.update(i + 1);
   }
   if (bag) bag->commit();
+  if (bag2) bag2->close();
   const double sim_s = progress.elapsed_s();
   progress.finish();
 
@@ -280,11 +295,12 @@ Runner register_simulate(CLI::App& app) {
   sub->add_option(
          "--format", o->format,
          "Scans as bin (KITTI velodyne/), pcd (pcd/, binary_compressed with ring and time fields), both, "
-         "or bag (scans.bag: sensor_msgs/PointCloud2 on /points, lz4; needs a ROS build)")
-      ->check(CLI::IsMember({"bin", "pcd", "both", "bag"}))
+         "bag (scans.bag: ROS 1 sensor_msgs/PointCloud2 on /points, lz4; needs a ROS build), or a ROS 2 "
+         "bag directory scans/ with the same topic: mcap (zstd chunks) or db3 (SQLite)")
+      ->check(CLI::IsMember({"bin", "pcd", "both", "bag", "mcap", "db3"}))
       ->capture_default_str();
   sub->add_option("--bag-layout", o->bag_layout,
-                  "PointCloud2 field layout of --format bag: ouster or velodyne")
+                  "PointCloud2 field layout of --format bag, mcap or db3: ouster or velodyne")
       ->check(CLI::IsMember({"ouster", "velodyne"}))
       ->capture_default_str();
   sub->add_option("--threads", o->threads, "Ray-casting threads (0: all cores)")

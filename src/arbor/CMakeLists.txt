@@ -8,6 +8,8 @@ arbor_module(eval DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(registration DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(loop DEPS arbor::core)
 arbor_module(pipeline DEPS arbor::core arbor::frontend arbor::loop arbor::registration arbor::backend)
+arbor_module(ros2 DEPS arbor::core arbor::io PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::LZ4 SQLite::SQLite3 ZLIB::ZLIB
+             yaml-cpp fmt::fmt)
 if(ARBOR_HAVE_ROS)
   arbor_module(ros DEPS arbor::core arbor::io arbor_ros_deps)
 endif()

@@ -16,8 +16,8 @@
 #include "arbor/io/error.hpp"
 #include "arbor/ros/bag_info.hpp"
 #include "arbor/ros/bag_writer.hpp"
-#include "ros_test_scans.hpp"
 #include "test_support.hpp"
+#include "walled_scans.hpp"
 
 namespace arbor::ros {
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "arbor/io/error.hpp"
-#include "ros_test_scans.hpp"
+#include "walled_scans.hpp"
 
 namespace arbor::ros {
 namespace {

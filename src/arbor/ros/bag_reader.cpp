@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "arbor/io/error.hpp"
+#include "arbor/io/topic_choice.hpp"
 #include "arbor/ros/bag_open.hpp"
 #include "arbor/ros/point_cloud2.hpp"
 
@@ -29,39 +30,6 @@ std::map<std::string, std::string> topic_types(const rosbag::Bag& bag) {
   std::map<std::string, std::string> types;
   for (const rosbag::ConnectionInfo* c : view.getConnections()) types.emplace(c->topic, c->datatype);
   return types;
-}
-
-std::string cloud_topics(const std::map<std::string, std::string>& types) {
-  std::string list;
-  for (const auto& [name, type] : types) {
-    if (type != kPointCloud2Type) continue;
-    list += (list.empty() ? "" : ", ") + name;
-  }
-  return list.empty() ? "none" : list;
-}
-
-std::string choose_topic(const fs::path& file, const std::map<std::string, std::string>& types,
-                         const std::string& topic) {
-  const std::string clouds = cloud_topics(types);
-  if (topic.empty()) {
-    const auto n =
-        std::count_if(types.begin(), types.end(), [](const auto& t) { return t.second == kPointCloud2Type; });
-    if (n == 1) return clouds;
-    throw io::ConfigError(file, "topic",
-                          n == 0 ? std::string("the bag has no sensor_msgs/PointCloud2 topic")
-                                 : "the bag has " + std::to_string(n) + " PointCloud2 topics (" + clouds +
-                                       "): choose one with --topic");
-  }
-  const auto it = types.find(topic);
-  if (it == types.end()) {
-    throw io::ConfigError(file, "topic " + topic, "not in the bag; its PointCloud2 topics: " + clouds);
-  }
-  if (it->second != kPointCloud2Type) {
-    throw io::ConfigError(
-        file, "topic " + topic,
-        "is " + it->second + ", expected " + kPointCloud2Type + "; PointCloud2 topics: " + clouds);
-  }
-  return topic;
 }
 
 }  // namespace
@@ -100,7 +68,7 @@ BagScans::BagScans(const fs::path& bag_file, const std::string& topic) : impl_(s
   impl_->file = bag_file;
   impl_->bag = detail::open_bag(bag_file);
   try {
-    impl_->topic = choose_topic(bag_file, topic_types(*impl_->bag), topic);
+    impl_->topic = io::choose_cloud_topic(bag_file, topic_types(*impl_->bag), topic, kPointCloud2Type);
     rosbag::View view(*impl_->bag, rosbag::TopicQuery(impl_->topic));
     // The header stamps are only in the messages, so indexing reads each once (decompressing every
     // chunk of the topic once); ordering by them keeps stamps non-decreasing for the front end.

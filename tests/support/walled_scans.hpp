@@ -1,7 +1,12 @@
-#include "ros_test_scans.hpp"
-
+#pragma once
+// Simulated LiDAR scans for the bag tests (ROS 1 and ROS 2): an OS1-64 (with its noise, dropouts and
+// mixed pixels) inside four walls on flat ground, so clouds have every channel and realistic sizes.
+// Header-only: a test executable that includes it links arbor::sim.
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <vector>
 
+#include "arbor/core/point_cloud.hpp"
 #include "arbor/sim/lidar_model.hpp"
 #include "arbor/sim/scan_simulator.hpp"
 #include "arbor/sim/terrain.hpp"
@@ -9,14 +14,14 @@
 
 namespace arbor::test {
 
-namespace {
+namespace walled_detail {
 
-sim::Box wall(float cx, float cy, float half_x, float half_y) {
+inline sim::Box wall(float cx, float cy, float half_x, float half_y) {
   return sim::Box{Eigen::Vector3f(cx, cy, 15.0f), Eigen::Vector3f(half_x, half_y, 20.0f), 0.0f,
                   sim::Material::Concrete};
 }
 
-sim::World walled_world() {
+inline sim::World walled_world() {
   sim::TerrainConfig terrain;
   terrain.amplitude_m = 0.0f;
   terrain.waves = 0;
@@ -28,10 +33,11 @@ sim::World walled_world() {
       solids);
 }
 
-}  // namespace
+}  // namespace walled_detail
 
-std::vector<PointCloud> simulated_scans(std::size_t count, double t0_s) {
-  const sim::World world = walled_world();
+/// `count` sweeps 0.1 s apart from stamp `t0_s`, the sensor moving 0.3 m along x per sweep.
+inline std::vector<PointCloud> simulated_scans(std::size_t count, double t0_s = 0.0) {
+  const sim::World world = walled_detail::walled_world();
   const sim::ScanSimulator simulator(world, sim::lidar_preset("os1-64"), sim::ScanSimConfig{7, 2});
   std::vector<PointCloud> scans;
   for (std::size_t i = 0; i < count; ++i) {
