@@ -126,7 +126,7 @@ Runner register_run(CLI::App& app) {
   const auto sensor_given =
       add_sensor_flags(*sub, o->sensor,
                        "Sensor preset (os1-64, hdl-64e, vlp-16, os0/os1/os2-32/64/128, vlp-32c, hdl-32e, "
-                       "pandar-xt32), sensor file, Ouster metadata "
+                       "pandar-xt32, pandar-qt64), sensor file, Ouster metadata "
                        "JSON, or auto (fitted to the first scans; overrides the --config file's)");
   sub->add_option(
          "--frontend", o->frontend,

@@ -284,7 +284,7 @@ Runner register_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--sensor", o->sensor,
                   "LiDAR preset: os1-64, os1-64-2048, hdl-64e, vlp-16, os0-32/64/128, os1-32/128, "
-                  "os2-32/64/128, vlp-32c, hdl-32e, pandar-xt32")
+                  "os2-32/64/128, vlp-32c, hdl-32e, pandar-xt32, pandar-qt64")
       ->capture_default_str();
   sub->add_option("--out", o->out, "Output directory")->required();
   sub->add_option("--duration", o->duration_s, "Stop after this many seconds (0: the whole route)")

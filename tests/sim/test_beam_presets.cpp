@@ -19,6 +19,7 @@ std::vector<float> core_table(const std::string& preset) {
   if (preset == "vlp-32c") return vlp_32c_elevation_deg();
   if (preset == "hdl-32e") return hdl_32e_elevation_deg();
   if (preset == "pandar-xt32") return pandar_xt32_elevation_deg();
+  if (preset == "pandar-qt64") return pandar_qt64_elevation_deg();
   if (preset.size() >= 6 && preset.rfind("os", 0) == 0)
     return ouster_uniform_elevation_deg(preset[2] - '0', std::stoi(preset.substr(4)));
   ADD_FAILURE() << "no beam table for preset " << preset;

@@ -34,4 +34,8 @@ std::vector<float> hdl_32e_elevation_deg();
 /// Hesai PandarXT32: 32 beams 1 deg apart from -16 to +15 deg (its user manual).
 std::vector<float> pandar_xt32_elevation_deg();
 
+/// Hesai PandarQT64 (a short-range, wide-view sensor for robots): 64 uneven beams from -52.1 to
+/// +52.1 deg (Hesai's ROS driver's table).
+std::vector<float> pandar_qt64_elevation_deg();
+
 }  // namespace arbor

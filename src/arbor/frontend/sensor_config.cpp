@@ -80,6 +80,12 @@ SensorConfig datasheet_preset(const std::string& name) {
     c.min_range_m = 0.05f;
     c.max_range_m = 120.0f;
     c.use_ring_field = false;
+  } else if (name == "pandar-qt64") {
+    c.elevation_deg = pandar_qt64_elevation_deg();
+    c.columns = 600;
+    c.min_range_m = 0.1f;
+    c.max_range_m = 60.0f;
+    c.use_ring_field = false;
   } else {  // osL-N
     const int line = name[2] - '0';
     c.elevation_deg = ouster_uniform_elevation_deg(line, std::stoi(name.substr(4)));
@@ -151,8 +157,8 @@ void SensorConfig::validate() const {
 }
 
 std::vector<std::string> sensor_preset_names() {
-  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",    "os1-32",
-          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32"};
+  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",     "os1-32",
+          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32", "pandar-qt64"};
 }
 
 SensorConfig sensor_preset(const std::string& name) {
@@ -160,7 +166,8 @@ SensorConfig sensor_preset(const std::string& name) {
   if (name == "os1-64-2048") return os1_64(2048);
   if (name == "hdl-64e") return hdl_64e();
   if (name == "vlp-16") return vlp_16();
-  if (name.rfind("os", 0) == 0 || name == "vlp-32c" || name == "hdl-32e" || name == "pandar-xt32") {
+  if (name.rfind("os", 0) == 0 || name == "vlp-32c" || name == "hdl-32e" || name == "pandar-xt32" ||
+      name == "pandar-qt64") {
     for (const std::string& n : sensor_preset_names())
       if (n == name) return datasheet_preset(name);
   }

@@ -37,7 +37,8 @@ struct SensorConfig {
 /// robot), "os1-64-2048", "hdl-64e" (the simulator's HDL-64E table, 2048 columns, mounted as on
 /// KITTI's car: 1.73 m, rings from the scan order), "vlp-16", and from their datasheets (1 m up):
 /// "os0-32", "os0-64", "os0-128", "os1-32", "os1-128", "os2-32", "os2-64", "os2-128", "vlp-32c",
-/// "hdl-32e", "pandar-xt32". Throws std::invalid_argument listing the presets for an unknown name.
+/// "hdl-32e", "pandar-xt32", "pandar-qt64". Throws std::invalid_argument listing the presets for an unknown
+/// name.
 SensorConfig sensor_preset(const std::string& name);
 
 /// The ground rows of a beam table that no preset gives them for: the beams at or below -3 deg (the

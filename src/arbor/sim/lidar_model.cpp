@@ -137,8 +137,8 @@ LidarModel ouster(int line, int beams) {
 }  // namespace
 
 std::vector<std::string> lidar_preset_names() {
-  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",    "os1-32",
-          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32"};
+  return {"os1-64",  "os1-64-2048", "hdl-64e", "vlp-16",  "os0-32",  "os0-64",  "os0-128",     "os1-32",
+          "os1-128", "os2-32",      "os2-64",  "os2-128", "vlp-32c", "hdl-32e", "pandar-xt32", "pandar-qt64"};
 }
 
 LidarModel lidar_preset(const std::string& name) {
@@ -151,10 +151,12 @@ LidarModel lidar_preset(const std::string& name) {
       if (name == "os" + std::to_string(line) + "-" + std::to_string(beams) && name != "os1-64")
         return ouster(line, beams);
   // VLP-32C: 0.2 deg steps at 10 Hz, 200 m, +-3 cm; HDL-32E: about 2,170 firings a turn at 10 Hz,
-  // 100 m, < 2 cm; PandarXT32: 0.18 deg steps at 10 Hz, 0.05-120 m, +-1 cm.
+  // 100 m, < 2 cm; PandarXT32: 0.18 deg steps at 10 Hz, 0.05-120 m, +-1 cm; PandarQT64: 0.6 deg
+  // steps at 10 Hz, 0.1-60 m (20 m at 10 % reflectivity), +-3 cm.
   if (name == "vlp-32c") return datasheet(name, vlp_32c_elevation_deg(), 1800, 0.5f, 200.0f, 0.03f);
   if (name == "hdl-32e") return datasheet(name, hdl_32e_elevation_deg(), 2170, 1.0f, 100.0f, 0.02f);
   if (name == "pandar-xt32") return datasheet(name, pandar_xt32_elevation_deg(), 2000, 0.05f, 120.0f, 0.01f);
+  if (name == "pandar-qt64") return datasheet(name, pandar_qt64_elevation_deg(), 600, 0.1f, 60.0f, 0.03f);
   std::string list;
   for (const auto& n : lidar_preset_names()) list += (list.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown LiDAR preset '" + name + "' (presets: " + list + ")");
