@@ -35,7 +35,7 @@ struct FrameStats {
   std::vector<double> ms;
   frontend::FrontendTimings stage_sum;
   double loop_wait_ms = 0.0, max_loop_wait_ms = 0.0;
-  std::size_t keyframes = 0, warnings = 0, degenerate = 0;
+  std::size_t keyframes = 0, warnings = 0, degenerate = 0, retried = 0, recovered = 0;
   void add(const pipeline::SlamFrameResult& r, double ms_frame) {
     ms.push_back(ms_frame);
     const auto& t = r.frontend.timings;
@@ -50,6 +50,8 @@ struct FrameStats {
     max_loop_wait_ms = std::max(max_loop_wait_ms, r.loop_wait_ms);
     keyframes += r.is_keyframe;
     degenerate += r.frontend.degenerate;
+    retried += r.frontend.retried;
+    recovered += r.frontend.recovered;
     warnings += r.frontend.warnings.size();
   }
   double percentile(double q) const {
@@ -199,6 +201,8 @@ nlohmann::json summary_json(const SlamRunOptions& o, const pipeline::Slam& slam,
           {"frames", f.ms.size()},
           {"keyframes", f.keyframes},
           {"degenerate_scans", f.degenerate},
+          {"retried_scans", f.retried},      // a poor registration, tried again from other starts
+          {"recovered_scans", f.recovered},  // ... where another start scored better and was kept
           {"length_m", traj.length_m()},
           {"duration_s", duration_s},
           {"wall_time_s", wall_s},

@@ -5,7 +5,7 @@
 # config.yaml next to summary.json, which reads back to the same run.
 
 # A preset (os1-64, os1-64-2048, hdl-64e, vlp-16, os0/os1/os2-32/64/128, vlp-32c, hdl-32e,
-# pandar-xt32), the path of a sensor file (relative to this file, see config/sensors/) or of an
+# pandar-xt32, pandar-qt64), the path of a sensor file (relative to this file, see config/sensors/) or of an
 # Ouster metadata JSON, an inline map of sensor keys, or auto (fitted to the recording's first
 # scans when the run starts; see `arbor sensor fit`). `arbor run --sensor` overrides it.
 sensor: os1-64
@@ -14,6 +14,7 @@ frontend: lego                # lego (LeGO-LOAM, the paper's; needs the beam tab
 deskew: true                  # deskew scans that carry per-point times at constant velocity
 deskew_planar_only: true      # deskew with the planar motion only (x, y, yaw): roll, pitch, z are vibration
 deskew_velocity_window: 10    # deskew velocity = mean over this many past scans (>= 1)
+redeskew_gap_periods: 1.5     # scans further apart than this many sweeps are deskewed again with their own interval's motion (0: never)
 min_odometry_features: 20     # fewer sharp + flat points: keep the constant-velocity guess, warn
 max_prediction_gap_s: 1       # a longer stamp gap (clock jump, dropout) is not extrapolated, s
 
@@ -168,3 +169,12 @@ dense:                        # the dense front end (frontend: dense): scans reg
     initial_lambda: 1e-04
     max_lambda: 1e+06
     degenerate_eigenvalue: 0.01  # an eigenvalue of H per residual below this is a direction kept at the prediction
+recovery:                     # poor registrations (fast motion) tried again from other starts, both front ends
+  enabled: true
+  min_relative_score: 0.75    # poor below this fraction of the median score of the last `window` scans
+  window: 20
+  min_score: 0.02             # ... or below this share in any case
+  max_speed_mps: 40           # ... or a step faster than this
+  max_turn_rate_dps: 360      # ... or turning faster than this
+  min_gain_factor: 1.5        # another start's solution wins only with this many times the score
+  min_gain: 0.02              # ... and this much more

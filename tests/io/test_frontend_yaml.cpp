@@ -117,6 +117,8 @@ LidarFrontendConfig every_field_changed() {
   c.dense.step_tolerance_rad = 2e-5;
   c.dense.step_tolerance_m = 3e-4;
   c.dense.lm = {19, 2, 14, 2.5e-4, 5e6, 0.02};
+  c.redeskew_gap_periods = 2.5;
+  c.recovery = {false, 0.6, 12, 0.05, 20.0, 200.0, 2.0, 0.05};
   return c;
 }
 
@@ -148,7 +150,7 @@ TEST(FrontendYaml, EveryFieldChangedReadsBackEqual) {
   const std::set<std::string> keys = key_paths(frontend_config_to_yaml(LidarFrontendConfig{}));
   const std::vector<std::string> differ = frontend_config_differences(LidarFrontendConfig{}, changed);
   EXPECT_EQ(std::set<std::string>(differ.begin(), differ.end()), keys);
-  EXPECT_EQ(keys.size(), 140u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
+  EXPECT_EQ(keys.size(), 149u) << "a field was added: bind it in frontend_yaml.cpp and change it here";
 
   const fs::path file = test::scratch_dir("frontend_yaml_round_trip") / "changed.yaml";
   write_frontend_config(file, changed);
@@ -184,7 +186,8 @@ TEST(FrontendYaml, ConfigStructsHaveOnlyTheFieldsTheFileKnows) {
   EXPECT_EQ(sizeof(frontend::ScanCheckConfig), 40u) << "ScanCheckConfig" << hint;
   EXPECT_EQ(sizeof(frontend::GaussianVoxelMapConfig), 32u) << "GaussianVoxelMapConfig" << hint;
   EXPECT_EQ(sizeof(frontend::DenseConfig), 168u) << "DenseConfig" << hint;
-  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 984u) << "LidarFrontendConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::RecoveryConfig), 64u) << "RecoveryConfig" << hint;
+  EXPECT_EQ(sizeof(frontend::LidarFrontendConfig), 1056u) << "LidarFrontendConfig" << hint;
 }
 
 TEST(FrontendYaml, ShippedDefaultFileEqualsTheDefaultsAndListsEveryKey) {
@@ -281,8 +284,8 @@ TEST(FrontendYaml, UnknownKeysNameTheKeyAndLine) {
        "unknown key; expected one of: max_iterations, reassociate_every, min_residuals"},
       {"deskew: true\nodometri:\n  passes: 2\n", "key odometri (line 2)",
        "expected one of: sensor, frontend, deskew, deskew_planar_only, deskew_velocity_window, "
-       "min_odometry_features, "
-       "max_prediction_gap_s, scan_check, projection, ground, segmentation, features, odometry, mapping"},
+       "redeskew_gap_periods, min_odometry_features, max_prediction_gap_s, scan_check, projection, ground, "
+       "segmentation, features, odometry, mapping, dense, recovery"},
       {"mapping:\n  local_map:\n    radius: 3\n", "key mapping.local_map.radius (line 3)",
        "expected one of: radius_m, max_keyframes"},
       {"mapping:\n  min_feature: 3\n", "key mapping.min_feature (line 2)",

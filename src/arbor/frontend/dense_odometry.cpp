@@ -30,16 +30,6 @@ struct DenseMatch {
   Eigen::Matrix3d information;
 };
 
-// The scan's source points with the prediction's rotation applied: the problem then solves a
-// small rotation about the sensor plus the world position (as the LeGO mapping stage does).
-std::vector<Eigen::Vector3d> rotated_source(const std::vector<Eigen::Vector3f>& points,
-                                            const std::vector<std::size_t>& keep, const Eigen::Matrix3d& R) {
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(keep.size());
-  for (const std::size_t i : keep) out.push_back(R * points[i].cast<double>());
-  return out;
-}
-
 // Point-to-distribution least squares over the voxel map: r = T p - mean, whitened by the voxel's
 // information, a Tukey weight on its norm (a point-to-plane distance, in metres).
 class DenseAlignmentProblem : public LeastSquaresProblem {
@@ -228,35 +218,41 @@ void DenseOdometry::add_to_map(const std::vector<Eigen::Vector3f>& points, const
   if (scans_ % 10 == 0) map_.remove_far(T.translation(), odometer_m_);
 }
 
-DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry3d& predicted) {
-  if (!predicted.matrix().allFinite()) throw std::invalid_argument("DenseOdometry: non-finite prediction");
-  const double lo2 = min_range_m_ * min_range_m_, hi2 = max_range_m_ * max_range_m_;
-  in_range_.clear();
-  for (const Eigen::Vector3f& p : scan.points) {
-    const double r2 = p.cast<double>().squaredNorm();
-    if (p.allFinite() && r2 >= lo2 && r2 <= hi2) in_range_.push_back(p);
+// The share of the thinned scan within 0.1 m of an upright surface of the map (a voxel whose normal
+// is within 45 deg of horizontal: trunks, canopy faces, walls). The ground agrees with any yaw and
+// any position along it, so counting it too scored a scan registered 15 deg off within 10 % of the
+// right one in the orchard; the upright surfaces are what a wrong yaw misses.
+double DenseOdometry::score(const Eigen::Isometry3d& T) const {
+  if (thinned_.empty()) return 0.0;
+  constexpr double kOnSurfaceM = 0.1;
+  constexpr double kUprightNormalZ = 0.7;
+  std::size_t on = 0;
+  for (const Eigen::Vector3f& p : thinned_) {
+    const Eigen::Vector3d q = T * p.cast<double>();
+    const VoxelShape* v = map_.nearest(q, map_.config().voxel_m);
+    if (v != nullptr && std::abs(v->normal.z()) < kUprightNormalZ &&
+        std::abs(v->normal.dot(q - v->mean)) < kOnSurfaceM)
+      ++on;
   }
-  DenseResult r;
-  r.T_world_lidar = predicted;
-  r.threshold_m = threshold_m();
-  ++scans_;
-  if (in_range_.empty()) {
-    r.warning = "dense: no point within range, kept the prediction";
-    return r;
-  }
-  if (map_.empty()) {
-    add_to_map(in_range_, predicted);
-    r.registered = true;
-    r.converged = true;
-    return r;
-  }
-  const Eigen::Matrix3d R_pred = predicted.linear();
-  const std::vector<Eigen::Vector3d> source =
-      rotated_source(in_range_, source_grid_->representatives(in_range_), R_pred);
-  r.source_points = static_cast<int>(source.size());
+  return static_cast<double>(on) / static_cast<double>(thinned_.size());
+}
+
+DenseOdometry::Solution DenseOdometry::solve(const Eigen::Isometry3d& start, double gate_m) const {
+  Solution s = solve_on(map_, thinned_, start, gate_m);
+  if (s.ok) s.score = score(s.T);
+  return s;
+}
+
+DenseOdometry::Solution DenseOdometry::solve_on(const GaussianVoxelMap& map,
+                                                const std::vector<Eigen::Vector3f>& points,
+                                                const Eigen::Isometry3d& start, double gate_m) const {
+  const Eigen::Matrix3d R_start = start.linear();
+  std::vector<Eigen::Vector3d> source;
+  source.reserve(points.size());
+  for (const Eigen::Vector3f& p : points) source.push_back(R_start * p.cast<double>());
   Vector6d x0 = Vector6d::Zero();
-  x0.tail<3>() = predicted.translation();
-  DenseAlignmentProblem problem(source, map_, r.threshold_m, config_.robust);
+  x0.tail<3>() = start.translation();
+  DenseAlignmentProblem problem(source, map, gate_m, config_.robust);
   Eigen::VectorXd x = x0;
   // Two stages. From a prediction that is off, the points that say so are often the few (a wall
   // across a corridor, posts along a row) while the many agree with it at any position (the floor,
@@ -273,26 +269,142 @@ DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry
       refine ? solve_lm(problem, x, pose_step_tolerance(config_.step_tolerance_rad, config_.step_tolerance_m),
                         config_.lm)
              : coarse;
-  r.iterations = coarse.iterations + (refine ? lm.iterations : 0);
-  r.correspondences = lm.residuals;
-  r.degenerate = lm.degenerate;
-  if (lm.residuals < config_.min_correspondences || !x.allFinite()) {
-    r.warning = "dense: " + std::to_string(lm.residuals) + " correspondences (" + lm.stop_reason +
-                "), kept the prediction";
-    add_to_map(in_range_, predicted);
+  Solution s;
+  s.iterations = coarse.iterations + (refine ? lm.iterations : 0);
+  s.correspondences = lm.residuals;
+  s.degenerate = lm.degenerate;
+  s.stop_reason = lm.stop_reason;
+  s.ok = lm.residuals >= config_.min_correspondences && x.allFinite();
+  if (!s.ok) return s;
+  const Eigen::Isometry3d delta = pose_from_params(x);
+  s.T.linear() = orthonormalise(delta.linear() * R_start);
+  s.T.translation() = delta.translation();
+  s.converged = lm.converged;
+  return s;
+}
+
+std::vector<Eigen::Isometry3d> DenseOdometry::coarse_solutions(
+    const std::vector<Eigen::Isometry3d>& starts) const {
+  // A pyramid: the map at four and at two times the voxel (2 m and 1 m by default), the scan at
+  // twice the source leaf. Each start is aligned on the coarsest, where a start tens of degrees off
+  // still reaches the surfaces, and the distinct best of those on the middle one.
+  const Eigen::Vector3d centre = starts.front().translation();
+  const GaussianVoxelMap coarse = map_.coarsened(4.0 * config_.map.voxel_m, centre, 0.5 * max_range_m_);
+  const GaussianVoxelMap middle = map_.coarsened(2.0 * config_.map.voxel_m, centre, 0.5 * max_range_m_);
+  VoxelGrid grid(2.0 * config_.source_leaf_m);
+  std::vector<Eigen::Vector3f> points;
+  for (const std::size_t i : grid.representatives(thinned_)) points.push_back(thinned_[i]);
+  auto best_distinct = [this](std::vector<std::pair<double, Eigen::Isometry3d>> found, std::size_t n) {
+    std::stable_sort(found.begin(), found.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    std::vector<Eigen::Isometry3d> out;
+    for (const auto& [sc, T] : found) {
+      bool seen = false;
+      for (const Eigen::Isometry3d& o : out) {
+        const Eigen::Isometry3d d = o.inverse() * T;
+        seen = seen || (d.translation().norm() < 0.3 && rotation_angle_rad(d.linear()) < 0.05);
+      }
+      if (!seen) out.push_back(T);
+      if (out.size() == n) break;
+    }
+    return out;
+  };
+  // The starts in parallel, each into its own slot: the same result with any thread count.
+  std::vector<std::optional<std::pair<double, Eigen::Isometry3d>>> slots(starts.size());
+  tbb::parallel_for(std::size_t{0}, starts.size(), [&](std::size_t k) {
+    const Solution s = solve_on(coarse, points, starts[k], 6.0 * config_.map.voxel_m);
+    if (s.ok) slots[k] = std::make_pair(score(s.T), s.T);
+  });
+  std::vector<std::pair<double, Eigen::Isometry3d>> found;
+  for (const auto& slot : slots)
+    if (slot) found.push_back(*slot);
+  std::vector<std::pair<double, Eigen::Isometry3d>> refined;
+  for (const Eigen::Isometry3d& T : best_distinct(found, 6)) {
+    const Solution s = solve_on(middle, points, T, 3.0 * config_.map.voxel_m);
+    if (s.ok) refined.emplace_back(score(s.T), s.T);
+  }
+  return best_distinct(refined, 3);
+}
+
+DenseResult DenseOdometry::register_scan(const PointCloud& scan, const Eigen::Isometry3d& predicted,
+                                         RetryContext* retry) {
+  if (!predicted.matrix().allFinite()) throw std::invalid_argument("DenseOdometry: non-finite prediction");
+  const double lo2 = min_range_m_ * min_range_m_, hi2 = max_range_m_ * max_range_m_;
+  in_range_.clear();
+  for (const Eigen::Vector3f& p : scan.points) {
+    const double r2 = p.cast<double>().squaredNorm();
+    if (p.allFinite() && r2 >= lo2 && r2 <= hi2) in_range_.push_back(p);
+  }
+  DenseResult r;
+  r.T_world_lidar = predicted;
+  r.threshold_m = threshold_m();
+  if (in_range_.empty()) {
+    r.warning = "dense: no point within range, kept the prediction";
     return r;
   }
-  const Eigen::Isometry3d delta = pose_from_params(x);
-  r.T_world_lidar.linear() = orthonormalise(delta.linear() * R_pred);
-  r.T_world_lidar.translation() = delta.translation();
+  if (map_.empty()) {  // the first scan is the map's start
+    r.registered = true;
+    r.converged = true;
+    return r;
+  }
+  thinned_.clear();
+  for (const std::size_t i : source_grid_->representatives(in_range_)) thinned_.push_back(in_range_[i]);
+  r.source_points = static_cast<int>(thinned_.size());
+  Solution best = solve(predicted, r.threshold_m);
+  if (retry != nullptr && retry->monitor != nullptr &&
+      (!best.ok || retry->monitor->poor(best.score, retry->last_pose.inverse() * best.T, retry->dt_s))) {
+    r.retried = true;
+    const std::vector<Eigen::Isometry3d> starts = retry->monitor->starts(predicted, retry->last_pose);
+    const double first = best.ok ? best.score : 0.0;
+    double bar = best.ok ? retry->monitor->better_than(first) : 0.0;
+    const std::vector<Eigen::Isometry3d> refined = coarse_solutions(starts);
+    for (std::size_t k = 0; k < refined.size(); ++k) {
+      Solution s = solve(refined[k], std::max(r.threshold_m, config_.min_threshold_m));
+      if (s.ok && s.score > bar && (!best.ok || s.score > best.score)) {
+        bar = s.score;
+        best = std::move(s);
+        r.recovered = true;
+      }
+    }
+  }
+  r.iterations = best.iterations;
+  r.correspondences = best.correspondences;
+  r.degenerate = best.degenerate;
+  if (!best.ok) {
+    r.warning = "dense: " + std::to_string(best.correspondences) + " correspondences (" + best.stop_reason +
+                "), kept the prediction";
+    return r;
+  }
+  r.T_world_lidar = best.T;
+  r.score = best.score;
   r.registered = true;
-  r.converged = lm.converged;
+  r.converged = best.converged;
   if (r.degenerate) r.warning = "dense: degenerate geometry, weak directions kept at the prediction";
+  if (r.recovered)
+    r.warning = "dense: a poor solution from the prediction; another start scored better (fast motion?)";
+  return r;
+}
+
+void DenseOdometry::commit(const DenseResult& r, const Eigen::Isometry3d& predicted,
+                           RecoveryMonitor* monitor) {
+  ++scans_;
+  if (in_range_.empty()) return;
+  if (map_.empty() || !r.registered) {
+    add_to_map(in_range_, r.T_world_lidar);
+    return;
+  }
+  if (monitor != nullptr) monitor->accept(r.score);
   if ((r.T_world_lidar.translation() - last_translation_).norm() >= config_.min_motion_m)
     update_threshold(predicted, r.T_world_lidar);
   odometer_m_ += (r.T_world_lidar.translation() - last_translation_).norm();
   last_translation_ = r.T_world_lidar.translation();
   add_to_map(in_range_, r.T_world_lidar);
+}
+
+DenseResult DenseOdometry::process(const PointCloud& scan, const Eigen::Isometry3d& predicted,
+                                   RetryContext* retry) {
+  DenseResult r = register_scan(scan, predicted, retry);
+  commit(r, predicted, retry != nullptr ? retry->monitor : nullptr);
   return r;
 }
 

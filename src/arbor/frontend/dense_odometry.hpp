@@ -21,6 +21,7 @@
 #include "arbor/frontend/correspondences.hpp"
 #include "arbor/frontend/gaussian_voxel_map.hpp"
 #include "arbor/frontend/lm_solver.hpp"
+#include "arbor/frontend/recovery.hpp"
 
 namespace arbor::frontend {
 
@@ -65,6 +66,11 @@ struct DenseResult {
   int correspondences = 0;
   int source_points = 0;
   double threshold_m = 0.0;  ///< the correspondence gate used
+  /// The share of the scan's thinned points on the map's surfaces at the result (within 0.1 m of a
+  /// voxel's plane): the score recovery.hpp judges a solution by.
+  double score = 0.0;
+  bool retried = false;    ///< the solution from the prediction was poor: other starts were tried
+  bool recovered = false;  ///< ... and one of them scored better and was kept
   std::string warning;
 };
 
@@ -80,13 +86,38 @@ class DenseOdometry {
   const DenseConfig& config() const { return config_; }
 
   /// Registers `scan` (LiDAR frame, deskewed) from the predicted pose, then adds it to the map at
-  /// the registered pose. The first scan is taken at the prediction. Throws std::invalid_argument for
-  /// a non-finite prediction.
-  DenseResult process(const PointCloud& scan, const Eigen::Isometry3d& predicted);
+  /// the registered pose. The first scan is taken at the prediction. With `retry`, a poor solution
+  /// is registered again from the monitor's other starts and the best kept (recovery.hpp). Throws
+  /// std::invalid_argument for a non-finite prediction.
+  DenseResult process(const PointCloud& scan, const Eigen::Isometry3d& predicted,
+                      RetryContext* retry = nullptr);
+  /// process() in two steps: register without changing the map (again, with another deskew of the
+  /// same scan, as often as needed: the last call's scan is the one committed), then commit the
+  /// result: the map, the adaptive gate (against `predicted`, the motion model's guess) and the
+  /// result's score into `monitor`.
+  DenseResult register_scan(const PointCloud& scan, const Eigen::Isometry3d& predicted,
+                            RetryContext* retry = nullptr);
+  void commit(const DenseResult& result, const Eigen::Isometry3d& predicted,
+              RecoveryMonitor* monitor = nullptr);
   const GaussianVoxelMap& map() const { return map_; }
   double threshold_m() const;  ///< the gate the next scan will use
 
  private:
+  /// One registration of the thinned scan from `start`.
+  struct Solution {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    bool ok = false;  ///< enough correspondences and a finite result
+    bool converged = false, degenerate = false;
+    int iterations = 0, correspondences = 0;
+    std::string stop_reason;
+    double score = 0.0;
+  };
+  Solution solve(const Eigen::Isometry3d& start, double gate_m) const;
+  Solution solve_on(const GaussianVoxelMap& map, const std::vector<Eigen::Vector3f>& points,
+                    const Eigen::Isometry3d& start, double gate_m) const;
+  /// The best few distinct solutions from `starts` on a coarsened map (the retry's first step).
+  std::vector<Eigen::Isometry3d> coarse_solutions(const std::vector<Eigen::Isometry3d>& starts) const;
+  double score(const Eigen::Isometry3d& T) const;
   void update_threshold(const Eigen::Isometry3d& predicted, const Eigen::Isometry3d& registered);
   void add_to_map(const std::vector<Eigen::Vector3f>& points, const Eigen::Isometry3d& T);
 
@@ -95,7 +126,8 @@ class DenseOdometry {
   GaussianVoxelMap map_;
   std::unique_ptr<VoxelGrid> source_grid_, map_grid_;
   std::vector<Eigen::Vector3f> in_range_;
-  double deviation_sq_sum_ = 0.0;  ///< sum of the squared model deviations, m^2
+  std::vector<Eigen::Vector3f> thinned_;  ///< in_range_, one point per source voxel
+  double deviation_sq_sum_ = 0.0;         ///< sum of the squared model deviations, m^2
   int deviations_ = 0;
   Eigen::Vector3d last_translation_ = Eigen::Vector3d::Zero();
   double odometer_m_ = 0.0;  ///< distance travelled, registered scan to registered scan, m

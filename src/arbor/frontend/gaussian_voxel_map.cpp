@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -118,6 +119,31 @@ void GaussianVoxelMap::add(const std::vector<Eigen::Vector3d>& points, double od
     voxel.outer.noalias() += p * p.transpose();
   }
   for (const std::int32_t index : touched) refresh(static_cast<std::size_t>(index));
+}
+
+GaussianVoxelMap GaussianVoxelMap::coarsened(double voxel_m, const Eigen::Vector3d& centre,
+                                             double radius_m) const {
+  GaussianVoxelMapConfig c = config_;
+  c.voxel_m = voxel_m;
+  c.max_points = std::numeric_limits<int>::max();
+  GaussianVoxelMap coarse(c);
+  const double r2 = radius_m * radius_m;
+  std::vector<std::int32_t> touched;
+  for (const Moments& fine : moments_) {
+    if (fine.count == 0) continue;
+    const Eigen::Vector3d mean = fine.sum / static_cast<double>(fine.count);
+    if ((mean - centre).squaredNorm() > r2) continue;
+    VoxelIndex v;
+    if (!coarse.index_of(mean, v)) continue;
+    const std::int32_t index = coarse.find_or_insert(v);
+    Moments& m = coarse.moments_[static_cast<std::size_t>(index)];
+    if (m.count == 0) touched.push_back(index);
+    m.count += fine.count;
+    m.sum += fine.sum;
+    m.outer += fine.outer;
+  }
+  for (const std::int32_t index : touched) coarse.refresh(static_cast<std::size_t>(index));
+  return coarse;
 }
 
 void GaussianVoxelMap::remove_far(const Eigen::Vector3d& centre, double odometer_m) {

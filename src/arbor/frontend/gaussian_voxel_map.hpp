@@ -79,6 +79,12 @@ class GaussianVoxelMap {
   bool index_of(const Eigen::Vector3d& p, VoxelIndex& v) const;
   void gather(const VoxelIndex& key, VoxelCandidates& out) const;
 
+  /// The map at a coarser voxel `voxel_m` (a multiple of this one's, so its voxels nest), of the
+  /// voxels within `radius_m` of `centre`: each coarse voxel the exact moments of the points of the
+  /// fine ones in it. A registration on it has a wider basin (a start metres or tens of degrees off
+  /// still finds the surfaces); recovery from fast motion starts there.
+  GaussianVoxelMap coarsened(double voxel_m, const Eigen::Vector3d& centre, double radius_m) const;
+
   std::size_t size() const { return moments_.size(); }  ///< voxels held
   std::size_t usable() const;                           ///< voxels with min_points or more
   bool empty() const { return moments_.empty(); }

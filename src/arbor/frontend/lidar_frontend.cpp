@@ -63,8 +63,11 @@ void LidarFrontendConfig::validate() const {
   features.validate();
   odometry.validate();
   mapping.validate();
+  recovery.validate();
   if (deskew_velocity_window < 1)
     throw std::invalid_argument("frontend.deskew_velocity_window: must be >= 1");
+  if (!(std::isfinite(redeskew_gap_periods) && redeskew_gap_periods >= 0.0))
+    throw std::invalid_argument("frontend.redeskew_gap_periods: must be finite and >= 0");
   if (min_odometry_features < 0) throw std::invalid_argument("frontend.min_odometry_features: must be >= 0");
   if (!(max_prediction_gap_s > 0.0))
     throw std::invalid_argument("frontend.max_prediction_gap_s: must be > 0");
@@ -77,7 +80,8 @@ LidarFrontend::LidarFrontend(const LidarFrontendConfig& config)
       segmenter_(config.segmentation),
       extractor_(config.features),
       odometry_(config.odometry),
-      mapping_(config.mapping) {
+      mapping_(config.mapping),
+      recovery_(config.recovery) {
   config_.validate();
   if (config_.kind == FrontendKind::Dense)
     dense_ = std::make_unique<DenseOdometry>(config_.dense, config_.sensor.min_range_m,
@@ -88,12 +92,12 @@ LidarFrontend::~LidarFrontend() = default;
 LidarFrontend::LidarFrontend(LidarFrontend&&) noexcept = default;
 LidarFrontend& LidarFrontend::operator=(LidarFrontend&&) noexcept = default;
 
-const PointCloud& LidarFrontend::deskewed(const PointCloud& scan) {
+const PointCloud& LidarFrontend::deskewed(const PointCloud& scan, const Eigen::Isometry3d* given) {
   const bool azimuth_times = dense_ && config_.dense.azimuth_times && !scan.has_time();
   last_deskewed_ = config_.deskew && (scan.has_time() || azimuth_times) && scans_ > 0;
   if (!last_deskewed_) return scan;
   // Constant velocity over the sweep: the motion of one scan period at the last increment's rate.
-  Eigen::Isometry3d sweep = sweep_motion();
+  Eigen::Isometry3d sweep = given != nullptr ? *given : sweep_motion();
   if (config_.deskew_planar_only) sweep = planar_part(sweep);
   const double period = config_.sensor.scan_period_s();
   deskewed_ = deskew(azimuth_times ? with_azimuth_times(scan, period) : scan, sweep, period);
@@ -101,9 +105,9 @@ const PointCloud& LidarFrontend::deskewed(const PointCloud& scan) {
   return deskewed_;
 }
 
-void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out) {
+void LidarFrontend::extract(const PointCloud& scan, FrontendResult& out, const Eigen::Isometry3d* sweep) {
   Stopwatch sw;
-  const PointCloud* input = &deskewed(scan);
+  const PointCloud* input = &deskewed(scan, sweep);
   out.timings.deskew_ms = sw.lap_ms();
   projector_->project(*input, projection_);
   out.timings.projection_ms = sw.lap_ms();
@@ -142,10 +146,25 @@ Eigen::Isometry3d LidarFrontend::odometry_increment(const FeatureSet& curr, doub
 Eigen::Isometry3d LidarFrontend::sweep_motion() const {
   const double period = config_.sensor.scan_period_s();
   if (history_.size() < 2) return Eigen::Isometry3d::Identity();
-  const double span_s = history_.back().first - history_.front().first;
+  // Sparse scans: the last interval alone (the window would reach seconds back).
+  const auto& from = sparse(history_.back().first - history_[history_.size() - 2].first)
+                         ? history_[history_.size() - 2]
+                         : history_.front();
+  const double span_s = history_.back().first - from.first;
   if (!(span_s > 0.0)) return Eigen::Isometry3d::Identity();
-  const Vector6d xi = se3_log(history_.front().second.inverse() * history_.back().second) / span_s;
+  const Vector6d xi = se3_log(from.second.inverse() * history_.back().second) / span_s;
   return se3_exp(xi * period);
+}
+
+bool LidarFrontend::sparse(double dt_s) const {
+  return config_.redeskew_gap_periods > 0.0 &&
+         dt_s > config_.redeskew_gap_periods * config_.sensor.scan_period_s();
+}
+
+Eigen::Isometry3d LidarFrontend::interval_sweep(const Eigen::Isometry3d& T_world_lidar, double dt_s) const {
+  if (!(dt_s > 0.0)) return Eigen::Isometry3d::Identity();
+  const Vector6d xi = se3_log(last_pose_.inverse() * T_world_lidar) / dt_s;
+  return se3_exp(xi * config_.sensor.scan_period_s());
 }
 
 double LidarFrontend::prediction_dt(double stamp_s, FrontendResult& out) {
@@ -181,7 +200,22 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
 
   // Transform fusion: the last mapped pose composed with the odometry since then.
   const Eigen::Isometry3d predicted = scans_ == 0 ? Eigen::Isometry3d::Identity() : last_pose_ * increment;
-  const MappingResult mapped = mapping_.process(features, predicted);
+  RetryContext retry{&recovery_, last_pose_, dt_s};
+  MappingResult mapped = mapping_.register_scan(features, predicted, scans_ > 0 ? &retry : nullptr);
+  if (scans_ > 0 && mapped.registered && last_deskewed_ && sparse(dt_s)) {
+    // Deskewed again with this interval's motion, and refined from the result.
+    const Eigen::Isometry3d sweep = interval_sweep(mapped.T_world_lidar, dt_s);
+    FrontendResult scratch;
+    extract(scan, scratch, &sweep);
+    MappingResult again = mapping_.register_scan(curr_features_, mapped.T_world_lidar, nullptr);
+    if (again.registered) {
+      again.retried = mapped.retried;
+      again.recovered = mapped.recovered;
+      if (again.warning.empty()) again.warning = mapped.warning;
+      mapped = again;
+    }
+  }
+  mapping_.commit(mapped, scans_ > 0 ? &recovery_ : nullptr);
   out.timings.mapping_ms = sw.lap_ms();
   if (!mapped.warning.empty()) out.warnings.push_back(mapped.warning);
 
@@ -192,6 +226,8 @@ FrontendResult LidarFrontend::process(const PointCloud& scan) {
   out.mapping_iterations = mapped.iterations;
   out.mapping_correspondences = mapped.correspondences;
   out.degenerate = mapped.degenerate;
+  out.retried = mapped.retried;
+  out.recovered = mapped.recovered;
   advance(out.T_world_lidar, scan.stamp_s, dt_s, out);
   std::swap(prev_features_, curr_features_);
   return out;
@@ -222,13 +258,30 @@ FrontendResult LidarFrontend::process_dense(const PointCloud& scan) {
   const Eigen::Isometry3d predicted = scans_ == 0
                                           ? Eigen::Isometry3d::Identity()
                                           : last_pose_ * scaled_motion(last_increment_, last_dt_s_, dt_s);
-  const DenseResult d = dense_->process(input, predicted);
+  RetryContext retry{&recovery_, last_pose_, dt_s};
+  DenseResult d = dense_->register_scan(input, predicted, scans_ > 0 ? &retry : nullptr);
+  constexpr int kRedeskewPasses = 2;  // see redeskew_gap_periods
+  for (int pass = 0; pass < kRedeskewPasses && scans_ > 0 && d.registered && last_deskewed_ && sparse(dt_s);
+       ++pass) {
+    // Deskewed again with this interval's motion, and refined from the result.
+    const Eigen::Isometry3d sweep = interval_sweep(d.T_world_lidar, dt_s);
+    DenseResult again = dense_->register_scan(deskewed(scan, &sweep), d.T_world_lidar, nullptr);
+    if (again.registered) {
+      again.retried = d.retried;
+      again.recovered = d.recovered;
+      if (again.warning.empty()) again.warning = d.warning;
+      d = again;
+    }
+  }
+  dense_->commit(d, predicted, scans_ > 0 ? &recovery_ : nullptr);
   out.timings.mapping_ms = sw.lap_ms();
   if (!d.warning.empty()) out.warnings.push_back(d.warning);
   out.T_world_lidar = d.T_world_lidar;
   out.mapped = d.registered && scans_ > 0;
   out.predicted_only = !d.registered && scans_ > 0;
   out.degenerate = d.degenerate;
+  out.retried = d.retried;
+  out.recovered = d.recovered;
   out.mapping_iterations = d.iterations;
   out.mapping_correspondences = d.correspondences;
   out.surf_features = static_cast<std::size_t>(d.source_points);

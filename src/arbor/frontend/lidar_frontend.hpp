@@ -18,6 +18,7 @@
 #include "arbor/frontend/mapping.hpp"
 #include "arbor/frontend/odometry.hpp"
 #include "arbor/frontend/range_image.hpp"
+#include "arbor/frontend/recovery.hpp"
 #include "arbor/frontend/scan_check.hpp"
 #include "arbor/frontend/segmentation.hpp"
 #include "arbor/frontend/sensor_config.hpp"
@@ -42,8 +43,9 @@ struct LidarFrontendConfig {
   SegmentationConfig segmentation;
   FeatureConfig features;
   OdometryConfig odometry;
-  MappingConfig mapping;  ///< also the keyframe rule of the dense front end
-  DenseConfig dense;      ///< the dense front end (kind Dense)
+  MappingConfig mapping;    ///< also the keyframe rule of the dense front end
+  DenseConfig dense;        ///< the dense front end (kind Dense)
+  RecoveryConfig recovery;  ///< retrying poor registrations from other starts (fast motion), both kinds
   /// Deskew scans that carry per-point times at constant velocity (see the two fields below;
   /// KITTI's scans have no times and are already deskewed).
   bool deskew = true;
@@ -57,6 +59,16 @@ struct LidarFrontendConfig {
   /// errs the other way, and with the last increment alone (1) that loop diverges in the simulated
   /// vineyard (x oscillating scan to scan); averaging damps it.
   int deskew_velocity_window = 10;
+  /// Scans further apart than this many sweep periods (a recording that kept one sweep in five, a
+  /// stream that drops frames) are deskewed twice: the motion of past scans says little about a
+  /// sweep half a second later (a sensor swung by hand reverses in that time), so once the scan is
+  /// registered it is deskewed again with the motion registered over its own interval, and the
+  /// registration refined from there, twice (the dense front end; LeGO's once, as each pass extracts
+  /// the features anew). 0: never. The first deskew of such a scan takes the last interval's motion
+  /// alone, not the window's. On a simulated 2 Hz walk in the orchard (yaw up to 88 deg/s) the
+  /// dense front end had 45 of 179 frames more than 0.2 m or 2 deg off without it (and without
+  /// recovery), 11 with one refinement and recovery, 4 with two, 6 with three.
+  double redeskew_gap_periods = 1.5;
   /// Fewer sharp + flat points than this in the current or previous scan: the odometry keeps the
   /// constant-velocity guess and a warning is raised.
   int min_odometry_features = 20;
@@ -100,6 +112,10 @@ struct FrontendResult {
   /// The registration left some direction unconstrained (kept at the prediction there): a long
   /// row or a corridor.
   bool degenerate = false;
+  /// The registration from the prediction was poor (recovery.hpp) and the scan was registered again
+  /// from other starts; `recovered`: one of them scored better and is the result.
+  bool retried = false;
+  bool recovered = false;
   std::vector<std::string> warnings;
 };
 
@@ -124,17 +140,23 @@ class LidarFrontend {
   const PointCloud& last_scan(const PointCloud& given) const { return last_deskewed_ ? deskewed_ : given; }
   const ScanToMapMapping& mapping() const { return mapping_; }
   std::size_t scans_processed() const { return scans_; }
+  const RecoveryMonitor& recovery() const { return recovery_; }
 
  private:
-  /// The scan's features into curr_features_.
-  void extract(const PointCloud& scan, FrontendResult& out);
+  /// The scan's features into curr_features_ (deskewed by `sweep` when given, else by sweep_motion()).
+  void extract(const PointCloud& scan, FrontendResult& out, const Eigen::Isometry3d* sweep = nullptr);
   Eigen::Isometry3d sweep_motion() const;
+  /// True when the scan of `dt_s` after the last is a sparse one (see redeskew_gap_periods).
+  bool sparse(double dt_s) const;
+  /// The sweep's motion at the rate registered between the last scan and `T_world_lidar`.
+  Eigen::Isometry3d interval_sweep(const Eigen::Isometry3d& T_world_lidar, double dt_s) const;
   Eigen::Isometry3d odometry_increment(const FeatureSet& curr, double dt_s, FrontendResult& out,
                                        bool& predicted);
   /// The time since the last scan that the prediction extrapolates over (see max_prediction_gap_s).
   double prediction_dt(double stamp_s, FrontendResult& out);
-  /// `scan`, deskewed at constant velocity when it has times (into deskewed_), else itself.
-  const PointCloud& deskewed(const PointCloud& scan);
+  /// `scan`, deskewed at constant velocity when it has times (into deskewed_), else itself; by
+  /// `sweep` when given, else by sweep_motion().
+  const PointCloud& deskewed(const PointCloud& scan, const Eigen::Isometry3d* sweep = nullptr);
   FrontendResult process_dense(const PointCloud& scan);
   /// The pose registered for the scan of `stamp_s`: the motion state for the next prediction.
   void advance(const Eigen::Isometry3d& T_world_lidar, double stamp_s, double dt_s, FrontendResult& out);
@@ -151,7 +173,8 @@ class LidarFrontend {
   FeatureSet curr_features_;
   ScanToScanOdometry odometry_;
   ScanToMapMapping mapping_;
-  std::unique_ptr<DenseOdometry> dense_;                             ///< kind Dense only
+  std::unique_ptr<DenseOdometry> dense_;  ///< kind Dense only
+  RecoveryMonitor recovery_;
   Eigen::Isometry3d last_keyframe_ = Eigen::Isometry3d::Identity();  ///< the dense front end's
   std::size_t scans_ = 0;
   PointCloud deskewed_;  ///< the last scan, deskewed (when last_deskewed_)

@@ -147,6 +147,10 @@ bool ScanToMapMapping::align(const Eigen::Isometry3d& predicted, MappingResult& 
   r.correspondences = lm.residuals;
   r.edge_matches = static_cast<int>(problem.edge_matches().size());
   r.plane_matches = static_cast<int>(problem.plane_matches().size());
+  const std::size_t scan_points = scan_edges_.size() + scan_surfs_.size();
+  r.score = scan_points == 0
+                ? 0.0
+                : static_cast<double>(r.edge_matches + r.plane_matches) / static_cast<double>(scan_points);
   r.degenerate = lm.degenerate;
   if (lm.residuals < config_.lm.min_residuals || lm.residuals < config_.min_features / 2 || !x.allFinite()) {
     r.warning = "mapping: " + std::to_string(lm.residuals) + " map correspondences (" + lm.stop_reason +
@@ -163,7 +167,8 @@ bool ScanToMapMapping::align(const Eigen::Isometry3d& predicted, MappingResult& 
   return true;
 }
 
-MappingResult ScanToMapMapping::process(const FeatureSet& features, const Eigen::Isometry3d& predicted) {
+MappingResult ScanToMapMapping::register_scan(const FeatureSet& features, const Eigen::Isometry3d& predicted,
+                                              RetryContext* retry) {
   if (!predicted.matrix().allFinite()) throw std::invalid_argument("ScanToMapMapping: non-finite prediction");
   finite_downsampled(features.less_sharp, edge_grid_.get(), finite_, scan_edges_);
   finite_downsampled(features.less_flat, surf_grid_.get(), finite_, scan_surfs_);
@@ -175,10 +180,6 @@ MappingResult ScanToMapMapping::process(const FeatureSet& features, const Eigen:
     r.registered = scan_points >= config_.min_features;
     r.converged = r.registered;
     if (!r.registered) r.warning = "mapping: too few features for the first keyframe";
-    if (scan_points > 0) {
-      add_keyframe(predicted);
-      r.is_keyframe = true;
-    }
     return r;
   }
   if (scan_points < config_.min_features) {
@@ -186,12 +187,50 @@ MappingResult ScanToMapMapping::process(const FeatureSet& features, const Eigen:
                 std::to_string(config_.min_features) + "), kept the prediction";
     return r;
   }
+  const bool ok = align(predicted, r);
+  const bool poor =
+      retry != nullptr && retry->monitor != nullptr &&
+      (!ok || retry->monitor->poor(r.score, retry->last_pose.inverse() * r.T_world_lidar, retry->dt_s));
+  if (!poor) return r;
+  r.retried = true;
+  const std::vector<Eigen::Isometry3d> starts = retry->monitor->starts(predicted, retry->last_pose);
+  double bar = r.registered ? retry->monitor->better_than(r.score) : 0.0;
+  for (std::size_t k = 1; k < starts.size(); ++k) {
+    MappingResult c;
+    c.T_world_lidar = starts[k];
+    if (align(starts[k], c) && c.score > bar && (!r.registered || c.score > r.score)) {
+      bar = c.score;
+      r = c;
+      r.retried = true;
+      r.recovered = true;
+    }
+  }
+  if (r.recovered)
+    r.warning = "mapping: a poor solution from the prediction; another start scored better (fast motion?)";
+  return r;
+}
 
-  if (!align(predicted, r)) return r;
+void ScanToMapMapping::commit(MappingResult& r, RecoveryMonitor* monitor) {
+  const std::size_t scan_points = scan_edges_.size() + scan_surfs_.size();
+  if (!has_keyframe_) {
+    if (scan_points > 0) {
+      add_keyframe(r.T_world_lidar);
+      r.is_keyframe = true;
+    }
+    return;
+  }
+  if (!r.registered) return;
+  if (monitor != nullptr) monitor->accept(r.score);
   if (is_new_keyframe(r.T_world_lidar)) {
     add_keyframe(r.T_world_lidar);
     r.is_keyframe = true;
   }
+}
+
+MappingResult ScanToMapMapping::process(const FeatureSet& features, const Eigen::Isometry3d& predicted,
+                                        RetryContext* retry) {
+  MappingResult r = register_scan(features, predicted, retry);
+  commit(r, retry != nullptr ? retry->monitor : nullptr);
   return r;
 }
 

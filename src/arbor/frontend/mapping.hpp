@@ -20,6 +20,7 @@
 #include "arbor/frontend/correspondences.hpp"
 #include "arbor/frontend/lm_solver.hpp"
 #include "arbor/frontend/local_map.hpp"
+#include "arbor/frontend/recovery.hpp"
 #include "arbor/frontend/scan_types.hpp"
 
 namespace arbor::frontend {
@@ -65,7 +66,12 @@ struct MappingResult {
   int correspondences = 0;
   int edge_matches = 0;
   int plane_matches = 0;
-  std::string warning;  ///< empty when all went well
+  /// The share of the scan's (downsampled) features matched to the map at the result: the score
+  /// recovery.hpp judges a solution by.
+  double score = 0.0;
+  bool retried = false;    ///< the solution from the prediction was poor: other starts were tried
+  bool recovered = false;  ///< ... and one of them scored better and was kept
+  std::string warning;     ///< empty when all went well
 };
 
 class ScanToMapMapping {
@@ -79,9 +85,17 @@ class ScanToMapMapping {
   const MappingConfig& config() const { return config_; }
 
   /// Registers `features` (LiDAR frame, deskewed to the scan stamp) starting from the predicted
-  /// pose. The first scan is taken at the prediction and becomes the first keyframe. A non-finite
-  /// prediction throws std::invalid_argument.
-  MappingResult process(const FeatureSet& features, const Eigen::Isometry3d& T_world_lidar_predicted);
+  /// pose. The first scan is taken at the prediction and becomes the first keyframe. With `retry`,
+  /// a poor solution is registered again from the monitor's other starts and the best kept
+  /// (recovery.hpp). A non-finite prediction throws std::invalid_argument.
+  MappingResult process(const FeatureSet& features, const Eigen::Isometry3d& T_world_lidar_predicted,
+                        RetryContext* retry = nullptr);
+  /// process() in two steps: register without changing the map (again, with other features of
+  /// the same scan, as often as needed: the last call's features are the scan's), then commit the
+  /// result (the keyframe decision; its score into `monitor`).
+  MappingResult register_scan(const FeatureSet& features, const Eigen::Isometry3d& T_world_lidar_predicted,
+                              RetryContext* retry = nullptr);
+  void commit(MappingResult& result, RecoveryMonitor* monitor = nullptr);
 
   const LocalMap& local_map() const { return map_; }
   bool has_keyframe() const { return has_keyframe_; }

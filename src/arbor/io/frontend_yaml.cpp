@@ -53,8 +53,8 @@ void bind_stages(LidarFrontendConfig& c, Fields& out) {
   std::string section;
   out.push_back(FrontendField{section, "frontend", &c.kind});
   out.insert(out.end(), {ARBOR_FIELD(c, deskew), ARBOR_FIELD(c, deskew_planar_only),
-                         ARBOR_FIELD(c, deskew_velocity_window), ARBOR_FIELD(c, min_odometry_features),
-                         ARBOR_FIELD(c, max_prediction_gap_s)});
+                         ARBOR_FIELD(c, deskew_velocity_window), ARBOR_FIELD(c, redeskew_gap_periods),
+                         ARBOR_FIELD(c, min_odometry_features), ARBOR_FIELD(c, max_prediction_gap_s)});
   section = "scan_check";
   auto& k = c.scan_check;
   out.insert(out.end(), {ARBOR_FIELD(k, min_points), ARBOR_FIELD(k, max_beam_offset),
@@ -123,6 +123,12 @@ Fields bind_fields(LidarFrontendConfig& c) {
   out.insert(out.end(), {ARBOR_FIELD(d.lm, max_iterations), ARBOR_FIELD(d.lm, reassociate_every),
                          ARBOR_FIELD(d.lm, min_residuals), ARBOR_FIELD(d.lm, initial_lambda),
                          ARBOR_FIELD(d.lm, max_lambda), ARBOR_FIELD(d.lm, degenerate_eigenvalue)});
+  section = "recovery";
+  auto& r = c.recovery;
+  out.insert(out.end(),
+             {ARBOR_FIELD(r, enabled), ARBOR_FIELD(r, min_relative_score), ARBOR_FIELD(r, window),
+              ARBOR_FIELD(r, min_score), ARBOR_FIELD(r, max_speed_mps), ARBOR_FIELD(r, max_turn_rate_dps),
+              ARBOR_FIELD(r, min_gain_factor), ARBOR_FIELD(r, min_gain)});
   return out;
 }
 #undef ARBOR_FIELD
@@ -223,6 +229,7 @@ void validate(const LidarFrontendConfig& c, const Fields& fields, const detail::
       {"dense.map", [&] { c.dense.map.validate(); }},
       {"dense.lm", [&] { c.dense.lm.validate(); }},
       {"dense", [&] { c.dense.validate(); }},
+      {"recovery", [&] { c.recovery.validate(); }},
       {"", [&] { c.validate(); }}};
   for (const auto& [section, check] : stages) {
     try {
