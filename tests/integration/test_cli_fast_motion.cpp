@@ -125,10 +125,9 @@ TEST(CliFastMotion, ATwoHertzHandheldWalkIsTrackedWhereTheMotionModelAloneLosesI
   ASSERT_EQ(with.frames, 123u);
   // Without: the first look-around loses the map and it never comes back.
   EXPECT_GT(without.beyond, 60u) << without.worst_m << " m, " << without.worst_deg << " deg";
-  // With (measured: 6 of 123, at most 0.17 m and 2.7 deg): the frames a little beyond 2 deg are where
-  // a look turns back: the rate changes within the interval, and a sweep deskewed at the interval's
-  // mean rate keeps part of its skew. None beyond 0.2 m or 3 deg.
-  EXPECT_LE(with.beyond, 8u) << with.worst_m << " m, " << with.worst_deg << " deg";
+  // With (measured: 1 of 123, at most 0.18 m and 2.3 deg, where a look turns back and the sweep's
+  // rate is least like the interval's): none beyond 0.2 m or 3 deg.
+  EXPECT_LE(with.beyond, 2u) << with.worst_m << " m, " << with.worst_deg << " deg";
   EXPECT_LT(with.worst_m, 0.2);
   EXPECT_LT(with.worst_deg, 3.0);
   fs::remove_all(dir);

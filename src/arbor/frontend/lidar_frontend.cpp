@@ -161,6 +161,45 @@ bool LidarFrontend::sparse(double dt_s) const {
          dt_s > config_.redeskew_gap_periods * config_.sensor.scan_period_s();
 }
 
+DenseResult LidarFrontend::redeskewed(const PointCloud& scan, const DenseResult& first, double dt_s) {
+  // The sweep's yaw rate is searched about the interval's mean (a sensor turned by hand changes its
+  // rate within the interval; the mean alone left 2-4 deg on a look-around at 88 deg/s), the best
+  // scoring kept; then one refinement at the rate of the interval to that result, the same offset.
+  // A continuous-time registration (CT-ICP) would estimate the rate with the pose; this is that
+  // estimate by a search over one parameter. On the 2 Hz walks (90 s / 62 s), frames beyond 0.2 m or
+  // 2 deg: 4 / 6 with the mean rate refined twice, 0 / 1 with these five rates, 4 / 0 with nine
+  // (0.25 rad/s apart to 1 rad/s) at twice the time.
+  constexpr double kRateOffsets[] = {0.0, 0.35, -0.35, 0.7, -0.7};  // rad/s
+  const double period = config_.sensor.scan_period_s();
+  auto sweep_at = [&](const Eigen::Isometry3d& T, double offset) {
+    Vector6d xi = se3_log(last_pose_.inverse() * T) / dt_s;
+    xi(5) += offset;
+    return se3_exp(xi * period);
+  };
+  DenseResult best = first;
+  double best_offset = 0.0, best_score = -1.0;
+  for (const double offset : kRateOffsets) {
+    const Eigen::Isometry3d sweep = sweep_at(first.T_world_lidar, offset);
+    DenseResult c = dense_->register_scan(deskewed(scan, &sweep), first.T_world_lidar, nullptr);
+    if (c.registered && c.score > best_score) {
+      best_score = c.score;
+      best_offset = offset;
+      best = std::move(c);
+    }
+  }
+  const Eigen::Isometry3d sweep = sweep_at(best.T_world_lidar, best_offset);
+  DenseResult again = dense_->register_scan(deskewed(scan, &sweep), best.T_world_lidar, nullptr);
+  if (!again.registered) {  // the committed scan must be the one registered last
+    const Eigen::Isometry3d chosen = sweep_at(first.T_world_lidar, best_offset);
+    again = dense_->register_scan(deskewed(scan, &chosen), first.T_world_lidar, nullptr);
+  }
+  if (!again.registered) again = first;
+  again.retried = first.retried;
+  again.recovered = first.recovered;
+  if (again.warning.empty()) again.warning = first.warning;
+  return again;
+}
+
 Eigen::Isometry3d LidarFrontend::interval_sweep(const Eigen::Isometry3d& T_world_lidar, double dt_s) const {
   if (!(dt_s > 0.0)) return Eigen::Isometry3d::Identity();
   const Vector6d xi = se3_log(last_pose_.inverse() * T_world_lidar) / dt_s;
@@ -260,19 +299,7 @@ FrontendResult LidarFrontend::process_dense(const PointCloud& scan) {
                                           : last_pose_ * scaled_motion(last_increment_, last_dt_s_, dt_s);
   RetryContext retry{&recovery_, last_pose_, dt_s};
   DenseResult d = dense_->register_scan(input, predicted, scans_ > 0 ? &retry : nullptr);
-  constexpr int kRedeskewPasses = 2;  // see redeskew_gap_periods
-  for (int pass = 0; pass < kRedeskewPasses && scans_ > 0 && d.registered && last_deskewed_ && sparse(dt_s);
-       ++pass) {
-    // Deskewed again with this interval's motion, and refined from the result.
-    const Eigen::Isometry3d sweep = interval_sweep(d.T_world_lidar, dt_s);
-    DenseResult again = dense_->register_scan(deskewed(scan, &sweep), d.T_world_lidar, nullptr);
-    if (again.registered) {
-      again.retried = d.retried;
-      again.recovered = d.recovered;
-      if (again.warning.empty()) again.warning = d.warning;
-      d = again;
-    }
-  }
+  if (scans_ > 0 && d.registered && last_deskewed_ && sparse(dt_s)) d = redeskewed(scan, d, dt_s);
   dense_->commit(d, predicted, scans_ > 0 ? &recovery_ : nullptr);
   out.timings.mapping_ms = sw.lap_ms();
   if (!d.warning.empty()) out.warnings.push_back(d.warning);

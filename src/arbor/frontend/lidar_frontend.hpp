@@ -63,11 +63,11 @@ struct LidarFrontendConfig {
   /// stream that drops frames) are deskewed twice: the motion of past scans says little about a
   /// sweep half a second later (a sensor swung by hand reverses in that time), so once the scan is
   /// registered it is deskewed again with the motion registered over its own interval, and the
-  /// registration refined from there, twice (the dense front end; LeGO's once, as each pass extracts
-  /// the features anew). 0: never. The first deskew of such a scan takes the last interval's motion
-  /// alone, not the window's. On a simulated 2 Hz walk in the orchard (yaw up to 88 deg/s) the
-  /// dense front end had 45 of 179 frames more than 0.2 m or 2 deg off without it (and without
-  /// recovery), 11 with one refinement and recovery, 4 with two, 6 with three.
+  /// registration refined from there (the dense front end also searches the sweep's yaw rate about
+  /// that interval's mean: see redeskewed()). 0: never. The first deskew of such a scan takes the
+  /// last interval's motion alone, not the window's. On a simulated 2 Hz walk in the orchard (yaw up
+  /// to 88 deg/s) the dense front end had 149 of 179 frames more than 0.2 m or 2 deg off without it
+  /// and without recovery, none with both.
   double redeskew_gap_periods = 1.5;
   /// Fewer sharp + flat points than this in the current or previous scan: the odometry keeps the
   /// constant-velocity guess and a warning is raised.
@@ -158,6 +158,8 @@ class LidarFrontend {
   /// `sweep` when given, else by sweep_motion().
   const PointCloud& deskewed(const PointCloud& scan, const Eigen::Isometry3d* sweep = nullptr);
   FrontendResult process_dense(const PointCloud& scan);
+  /// A sparse scan registered again, deskewed at rates about its own interval's (redeskew_gap_periods).
+  DenseResult redeskewed(const PointCloud& scan, const DenseResult& first, double dt_s);
   /// The pose registered for the scan of `stamp_s`: the motion state for the next prediction.
   void advance(const Eigen::Isometry3d& T_world_lidar, double stamp_s, double dt_s, FrontendResult& out);
 
