@@ -64,10 +64,16 @@ Metadata read_metadata(const fs::path& file) {
   return m;
 }
 
+/// The first bytes of every MCAP message, kept while indexing (the index pass decompresses every
+/// chunk anyway): a scan index needs only the header stamp, and reading it later would decompress
+/// every chunk a second time.
+constexpr std::size_t kHeadBytes = 16;
+
 struct StorageFile {
   fs::path path;  ///< as the user's bag names it (errors name this, not a temporary copy)
   std::unique_ptr<McapFile> mcap;
   std::unique_ptr<Db3File> db3;
+  std::vector<std::vector<std::uint8_t>> heads;  ///< MCAP: each message's first kHeadBytes bytes
 };
 
 }  // namespace
@@ -109,7 +115,11 @@ struct Bag2::Impl {
     const std::string ext = storage_extension(file);
     try {
       if (ext == ".mcap") {
-        s.mcap = std::make_unique<McapFile>(readable);
+        auto& heads = s.heads;
+        s.mcap = std::make_unique<McapFile>(
+            readable, [&heads](const McapMessageRef&, const std::uint8_t* data, std::size_t size) {
+              heads.emplace_back(data, data + std::min(size, kHeadBytes));
+            });
       } else {
         s.db3 = std::make_unique<Db3File>(readable);
       }
@@ -289,6 +299,11 @@ std::vector<std::uint8_t> Bag2::read(const Bag2MessageRef& m) const {
 
 std::vector<std::uint8_t> Bag2::read_head(const Bag2MessageRef& m, std::size_t n) const {
   const StorageFile& s = impl_->storage_files.at(m.file);
+  if (s.mcap && !impl_->message_compressed && n <= kHeadBytes) {
+    const std::vector<std::uint8_t>& head = s.heads.at(static_cast<std::size_t>(m.key));
+    return std::vector<std::uint8_t>(head.begin(),
+                                     head.begin() + static_cast<std::ptrdiff_t>(std::min(n, head.size())));
+  }
   std::vector<std::uint8_t> bytes = s.db3 && !impl_->message_compressed ? s.db3->read(m.key, n) : read(m);
   if (bytes.size() > n) bytes.resize(n);
   return bytes;
