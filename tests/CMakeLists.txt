@@ -11,7 +11,7 @@ arbor_test(eval DEPS arbor::eval arbor::io)
 arbor_test(loop DEPS arbor::loop)
 arbor_test(backend DEPS arbor::backend arbor::io)
 arbor_test(registration DEPS arbor::registration arbor::io arbor::sim arbor::frontend TBB::tbb)
-arbor_test(pipeline DEPS arbor::pipeline arbor::sim arbor::eval)
+arbor_test(pipeline DEPS arbor::pipeline arbor::sim arbor::eval TBB::tbb)
 arbor_test(integration DEPS arbor::io arbor::eval arbor::sim nlohmann_json::nlohmann_json)
 arbor_test(report DEPS arbor_report arbor::io nlohmann_json::nlohmann_json)
 arbor_test(ros2 DEPS arbor::ros2 arbor::io arbor::sim)  # ROS 2 bags: real files, round trips, the CLI

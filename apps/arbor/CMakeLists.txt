@@ -13,3 +13,4 @@ target_link_libraries(arbor_report PUBLIC arbor::io arbor::eval nlohmann_json::n
 add_executable(arbor ${_sources})
 target_link_libraries(arbor PRIVATE arbor_report arbor::io arbor::eval arbor::sim arbor::frontend arbor::loop arbor::registration arbor::pipeline TBB::tbb CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt
                                     arbor_warnings)
+target_compile_definitions(arbor PRIVATE ARBOR_VERSION_STRING="${PROJECT_VERSION}")

@@ -26,6 +26,8 @@ Runner register_loops(CLI::App& app);
 Runner register_compare(CLI::App& app);
 /// `arbor report`: the HTML report of a run or compare directory.
 Runner register_report(CLI::App& app);
+/// `arbor localize`: a recording localised in a saved map bundle.
+Runner register_localize(CLI::App& app);
 /// `arbor sensor fit`: a sensor file estimated from a recording's scans.
 Runner register_sensor(CLI::App& app);
 

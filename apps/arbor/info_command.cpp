@@ -8,7 +8,9 @@
 #include <string>
 
 #include "arbor/io/error.hpp"
+#include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/gnss.hpp"
+#include "arbor/io/map_bundle.hpp"
 #include "arbor/io/point_cloud_io.hpp"
 #include "arbor/io/scan_sequence.hpp"
 #include "arbor/io/trajectory_io.hpp"
@@ -131,10 +133,39 @@ std::string describe_bag(const std::string& path) {
 }
 #endif
 
+// A map bundle, read whole (every file checked against the manifest).
+std::string describe_map_bundle(const std::string& path) {
+  const io::MapBundle b = io::read_map_bundle(path);
+  const io::MapManifest m = io::read_map_manifest(path);
+  std::size_t loops = 0;
+  for (const backend::PoseEdge& e : b.graph.edges()) loops += e.kind == backend::EdgeKind::Loop;
+  std::string per_session;
+  for (int s = 1; s <= b.sessions; ++s) {
+    const auto n = std::count_if(b.keyframes.begin(), b.keyframes.end(),
+                                 [s](const io::BundleKeyframe& k) { return k.session == s; });
+    per_session += fmt::format("{}{}", s > 1 ? ", " : "", n);
+  }
+  std::size_t points = 0;
+  for (const io::BundleKeyframe& k : b.keyframes) points += k.cloud.size();
+  const frontend::LidarFrontendConfig fe =
+      io::read_frontend_config(std::filesystem::path(path) / "config.yaml");
+  return fmt::format(
+      "map bundle, format version {} ({})\n"
+      "{} keyframes in {} session(s) ({}), {} keyframe points; {} odometry and {} loop edges\n"
+      "extent {:.1f} m x {:.1f} m, keyframe path {:.1f} m; map.pcd: {} points\n"
+      "sensor {}, front end {}; Scan Context {} x {} to {:.0f} m\n",
+      b.version, b.written_by.empty() ? "writer unknown" : b.written_by, b.keyframes.size(), b.sessions,
+      per_session, points, b.graph.edges().size() - loops, loops, m.extent_m[0], m.extent_m[1], m.path_m,
+      m.map_points, fe.sensor.name, frontend::to_string(fe.kind), b.scan_context.rings,
+      b.scan_context.sectors, b.scan_context.max_range_m);
+}
+
 int run_info(const std::string& path, const std::string& kind) {
   namespace fs = std::filesystem;
   std::string out = path + "\n";
-  if (ros2::is_bag2(path)) {
+  if (io::is_map_bundle(path)) {
+    out += describe_map_bundle(path);
+  } else if (ros2::is_bag2(path)) {
     out += describe_bag2(path);
   } else if (fs::is_directory(path)) {
     const io::ScanSequence seq(path);
@@ -172,7 +203,7 @@ Runner register_info(CLI::App& app) {
   auto kind = std::make_shared<std::string>("auto");
   auto* sub = app.add_subcommand(
       "info",
-      "Describe a point cloud (.bin/.pcd/.ply), a scan directory, a ROS 1 or ROS 2 bag, or a "
+      "Describe a point cloud (.bin/.pcd/.ply), a scan directory, a ROS 1 or ROS 2 bag, a map bundle, or a "
       "trajectory (KITTI/TUM) or GNSS file; validates it fully");
   sub->add_option("path", *path, "File or directory")->required()->check(CLI::ExistingPath);
   sub->add_option("--kind", *kind, "auto, or gnss for a GNSS CSV / NMEA log")

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add(arbor::cli::register_compare(app));
   add(arbor::cli::register_report(app));
   add(arbor::cli::register_sensor(app));
+  add(arbor::cli::register_localize(app));
 
   try {
     app.parse(argc, argv);

@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "arbor/io/error.hpp"
+#include "arbor/io/map_bundle.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 #include "commands.hpp"
 #include "report/report.hpp"
@@ -41,6 +43,9 @@ extern "C" void on_sigint(int) {
 
 struct RunOptions {
   std::string input, topic, mode = "loam", out, sensor = "os1-64", config_file, loop, verify, gt, frontend;
+  std::string save_map;  ///< --save-map DIR
+  std::string map;       ///< --map DIR (with --extend)
+  bool extend = false;
   bool report = false;
   bool sensor_given = false;  ///< --sensor was on the command line (it then overrides the config's)
   double map_voxel_m = 0.2;
@@ -65,8 +70,19 @@ pipeline::SlamConfig slam_config(const RunOptions& o) {
 
 int run_command(const RunOptions& o) {
   check_output_dir("--out", o.out);
+  if (!o.save_map.empty()) check_output_dir("--save-map", o.save_map);
+  if (!o.map.empty() && !o.extend)
+    throw io::ConfigError("--map", "",
+                          "needs --extend (to localise without mapping, use arbor localize --map)");
+  std::optional<io::MapBundle> bundle;
+  if (o.extend) bundle = io::read_map_bundle(o.map);
   const std::unique_ptr<io::ScanSource> seq = open_scan_input(o.input, o.topic);
-  pipeline::SlamConfig config = slam_config(o);
+  RunOptions effective = o;
+  // A new session is mapped with the bundle's front end and sensor unless the command line says otherwise.
+  if (bundle && o.config_file.empty() && !o.sensor_given)
+    effective.config_file = (fs::path(o.map) / "config.yaml").string();
+  pipeline::SlamConfig config = slam_config(effective);
+  if (bundle) config.scan_context.descriptor = bundle->scan_context;
   if (config.frontend.sensor_auto) {
     fit_auto_sensor(config.frontend, *seq, o.frontend);
     config.validate();
@@ -78,6 +94,8 @@ int run_command(const RunOptions& o) {
                             pipeline::to_string(config.verifier));
   run.max_frames = o.max_frames;
   run.stop = &g_stop;
+  run.save_map = o.extend && o.save_map.empty() ? o.map : o.save_map;
+  run.extend = bundle ? &*bundle : nullptr;
   struct sigaction action {};
   action.sa_handler = on_sigint;
   sigemptyset(&action.sa_mask);
@@ -99,6 +117,14 @@ int run_command(const RunOptions& o) {
                                 s["predicted_only"].get<std::size_t>())
                   : "",
       interrupted ? "; interrupted" : "", o.out);
+  if (o.extend)
+    std::cout << fmt::format(
+        "map bundle: session {} added ({} keyframes linked to the map), {} keyframes -> {}\n",
+        s["extended_map"]["sessions"].get<int>(), s["extended_map"]["links"].get<std::size_t>(),
+        s["extended_map"]["keyframes"].get<std::size_t>(), run.save_map);
+  else if (!o.save_map.empty())
+    std::cout << fmt::format("map bundle: {} keyframes -> {}\n", s["keyframes"].get<std::size_t>(),
+                             o.save_map);
   if (o.report) std::cout << "report: " << report::write_report_for_dir(o.out, o.gt).string() << "\n";
   return interrupted ? kInterruptedExit : 0;
 }
@@ -138,6 +164,15 @@ Runner register_run(CLI::App& app) {
   sub->add_option("--verify", o->verify, "Override the mode's loop verifier: icp (LeGO-LOAM's), ndt-icp")
       ->check(CLI::IsMember({"icp", "ndt-icp"}));
   o->loops.add_to(*sub);
+  sub->add_option("--save-map", o->save_map,
+                  "Also write a map bundle into DIR (keyframes, descriptors, pose graph, config, map.pcd) "
+                  "for `arbor localize --map DIR`");
+  auto* map_opt = sub->add_option("--map", o->map, "With --extend: the map bundle to add this recording to");
+  sub->add_flag(
+         "--extend", o->extend,
+         "Add the recording to the --map bundle as a new session: localised in it as it is mapped, tied "
+         "to it where it overlaps, the joint graph optimised, written back (or to --save-map)")
+      ->needs(map_opt);
   sub->add_option("--map-voxel", o->map_voxel_m, "Voxel size of the written map, m")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

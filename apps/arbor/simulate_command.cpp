@@ -47,6 +47,8 @@ struct SimulateOptions {
   float road_half_width_m = 2.5f;
   double duration_s = 0.0;
   std::uint64_t seed = 1;
+  int session = 1;
+  std::string first_route;  ///< --first-route: session 1's route (its first pose is the map frame)
   int threads = 0;
   std::size_t every = 1;
   bool force = false, no_world = false;
@@ -177,6 +179,9 @@ int run_simulate(const SimulateOptions& o) {
   sim::SceneConfig scene_config = io::load_scene(o.scene);
   scene_config.seed = o.seed;
   const sim::LidarModel model = sim::lidar_preset(o.sensor);
+  if (o.session > 1 && !o.route_file.empty())
+    throw io::ConfigError("--session", "",
+                          "a --route-file drive has no other sessions: record it again instead");
   const RecordedRoute recorded = o.route_file.empty() ? RecordedRoute{} : fit_route_file(o, scene_config);
   scene_config.validate();
   prepare_output(out, o.force);
@@ -185,11 +190,26 @@ int run_simulate(const SimulateOptions& o) {
   sim::RouteConfig route_config;
   route_config.kind = sim::route_kind_from_string(o.route);
   route_config.max_duration_s = o.duration_s;
+  // Session N: the same world (--seed), another drive over its ground with its own motion and
+  // sensor noise, its ground truth in session 1's map frame (session 1's first pose).
+  const std::uint64_t drive_seed = o.seed + 7919u * static_cast<std::uint64_t>(o.session - 1);
   const sim::RobotPath path =
-      recorded.drive.empty() ? sim::RobotPath(sim::route_waypoints(route_config.kind, scene.layout),
-                                              route_config, scene.world.terrain(), o.seed)
-                             : sim::RobotPath(recorded.drive, route_config, scene.world.terrain(), o.seed);
-  const sim::ScanSimulator simulator(scene.world, model, sim::ScanSimConfig{o.seed, o.threads});
+      recorded.drive.empty()
+          ? sim::RobotPath(
+                sim::session_waypoints(sim::route_waypoints(route_config.kind, scene.layout), o.session),
+                route_config, scene.world.terrain(), drive_seed)
+          : sim::RobotPath(recorded.drive, route_config, scene.world.terrain(), drive_seed);
+  Eigen::Isometry3d T_map_world = Eigen::Isometry3d::Identity();
+  if (o.session > 1) {
+    sim::RouteConfig first = route_config;
+    first.kind = sim::route_kind_from_string(o.first_route.empty() ? o.route : o.first_route);
+    first.max_duration_s = 0.0;
+    T_map_world =
+        sim::RobotPath(sim::route_waypoints(first.kind, scene.layout), first, scene.world.terrain(), o.seed)
+            .pose(0.0)
+            .inverse();
+  }
+  const sim::ScanSimulator simulator(scene.world, model, sim::ScanSimConfig{drive_seed, o.threads});
 
   const double period = model.scan_period_s();
   const auto sweeps = static_cast<std::size_t>(std::floor(path.duration_s() / period));
@@ -212,7 +232,7 @@ int run_simulate(const SimulateOptions& o) {
     if (bag) bag->write(scan);
     if (bag2) bag2->write(scan);
     gt.stamps_s.push_back(t);
-    gt.poses.push_back(path.pose(t));
+    gt.poses.push_back(T_map_world * path.pose(t));
     progress.update(i + 1);
   }
   if (bag) bag->commit();
@@ -233,6 +253,8 @@ int run_simulate(const SimulateOptions& o) {
                    {"route", o.route_file.empty() ? o.route : o.route_file},
                    {"sensor", model.name},
                    {"seed", o.seed},
+                   {"session", o.session},
+                   {"poses_frame", o.session > 1 ? "session 1's map (its first pose)" : "world"},
                    {"scans", scans},
                    {"every", o.every},
                    {"points_per_scan_mean", static_cast<double>(points) / static_cast<double>(scans)},
@@ -303,6 +325,17 @@ Runner register_simulate(CLI::App& app) {
                   "PointCloud2 field layout of --format bag, mcap or db3: ouster or velodyne")
       ->check(CLI::IsMember({"ouster", "velodyne"}))
       ->capture_default_str();
+  sub->add_option(
+         "--session", o->session,
+         "Session N of the same world (same --seed): another drive over the route's ground (another "
+         "start, the other way round on even sessions, its own motion and sensor noise), poses.txt in "
+         "session 1's map frame")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  sub->add_option(
+         "--first-route", o->first_route,
+         "With --session > 1: session 1's route, whose first pose is the map frame (default: --route)")
+      ->check(CLI::IsMember({"serpentine", "perimeter", "short"}));
   sub->add_option("--threads", o->threads, "Ray-casting threads (0: all cores)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();

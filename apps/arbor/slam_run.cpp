@@ -8,23 +8,29 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <vector>
 
+#include "arbor/core/voxel_grid.hpp"
 #include "arbor/frontend/scan_check.hpp"
 #include "arbor/frontend/sensor_fit.hpp"
 #include "arbor/io/cloud_stream.hpp"
 #include "arbor/io/error.hpp"
 #include "arbor/io/frontend_yaml.hpp"
 #include "arbor/io/g2o.hpp"
+#include "arbor/io/map_bundle.hpp"
 #include "arbor/io/pcd.hpp"
 #include "arbor/io/ply.hpp"
 #include "arbor/io/sensor_yaml.hpp"
 #include "arbor/io/trajectory_io.hpp"
+#include "arbor/pipeline/localizer.hpp"
+#include "arbor/pipeline/map_session.hpp"
 #include "arbor/pipeline/slam.hpp"
 #include "json_file.hpp"
 #include "progress.hpp"
 #include "resource_usage.hpp"
+#include "scan_feed.hpp"
 
 namespace arbor::cli {
 namespace {
@@ -62,97 +68,6 @@ struct FrameStats {
     return s[std::min(k, s.size() - 1)];
   }
 };
-
-// One line per distinct problem on stderr, not one per scan: a kind (the message without its
-// numbers) is printed the 1st, 10th, 100th, ... time, with the count, and flush() prints the
-// totals of the kinds that were held back, each with its last message whole (the kind alone has
-// lost its figures and the digits of sensor names).
-class WarningLog {
- public:
-  void warn(std::size_t frame, const std::string& message) {
-    Seen& seen = counts_[kind_of(message)];
-    const std::size_t n = ++seen.count;
-    seen.last_frame = frame;
-    seen.last_message = message;
-    if (n != next_print(n)) return;
-    std::cerr << fmt::format("arbor: warning: frame {}: {}{}\n", frame, message,
-                             n > 1 ? fmt::format(" ({} times so far)", n) : "");
-  }
-  void flush() const {
-    for (const auto& [kind, seen] : counts_)
-      if (seen.count > 1 && seen.count != next_print(seen.count))
-        std::cerr << fmt::format("arbor: warning: {} times in all, the last at frame {}: {}\n", seen.count,
-                                 seen.last_frame, seen.last_message);
-  }
-
- private:
-  static std::size_t next_print(std::size_t n) {
-    std::size_t p = 1;
-    while (p * 10 <= n) p *= 10;
-    return p;
-  }
-  static std::string kind_of(const std::string& message) {
-    std::string k;
-    for (char c : message)
-      if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.') k += c;
-    return k;
-  }
-  struct Seen {
-    std::size_t count = 0;
-    std::size_t last_frame = 0;
-    std::string last_message;
-  };
-  std::map<std::string, Seen> counts_;
-};
-
-struct SkipCounts {
-  std::map<std::string, std::size_t> by_reason{
-      {"empty", 0},      {"too_few_points", 0}, {"stamp_not_increasing", 0},
-      {"unreadable", 0}, {"wrong_sensor", 0},   {"non_finite", 0}};
-  std::size_t total = 0, predicted_only = 0, non_finite_points = 0;
-  void skip(const std::string& reason) {
-    ++by_reason[reason];
-    ++total;
-  }
-  nlohmann::json json() const {
-    nlohmann::json j(by_reason);
-    j["total"] = total;
-    return j;
-  }
-};
-
-// Scan i ready for Slam::process, or nullopt when it is skipped (counted, warned about).
-std::optional<PointCloud> usable_scan(const io::ScanSource& seq, std::size_t i,
-                                      std::optional<double> last_stamp_s,
-                                      const frontend::LidarFrontendConfig& config, SkipCounts& skips,
-                                      WarningLog& log) {
-  const auto skip = [&](const char* reason, const std::string& why) -> std::optional<PointCloud> {
-    skips.skip(reason);
-    log.warn(i, fmt::format("skipped ({}): {}", reason, why));
-    return std::nullopt;
-  };
-  PointCloud scan;
-  try {
-    scan = seq.read(i);
-  } catch (const io::IoError& e) {
-    return skip("unreadable", e.what());
-  }
-  if (!std::isfinite(scan.stamp_s)) return skip("non_finite", "non-finite stamp");
-  if (last_stamp_s && !(scan.stamp_s > *last_stamp_s))
-    return skip("stamp_not_increasing", fmt::format("stamp {:.6f} s is not after the last scan's ({:.6f} s)",
-                                                    scan.stamp_s, *last_stamp_s));
-  frontend::ScanCheckConfig checks = config.scan_check;
-  checks.beams = config.kind == frontend::FrontendKind::Lego;  // the dense front end needs no beam table
-  const frontend::ScanCheck check = frontend::check_scan(scan, config.sensor, checks);
-  if (check.problem != frontend::ScanProblem::None)
-    return skip(frontend::to_string(check.problem), check.message);
-  if (check.non_finite_points > 0) {
-    skips.non_finite_points += check.non_finite_points;
-    log.warn(i, fmt::format("dropped {} points with a NaN/Inf coordinate", check.non_finite_points));
-    return frontend::drop_non_finite(scan);
-  }
-  return scan;
-}
 
 // One row per proposal; the registration's columns stay empty when it did not run (gated).
 std::string loops_csv(const std::vector<pipeline::LoopRecord>& loops) {
@@ -358,6 +273,49 @@ void write_map(const pipeline::Slam& slam, const fs::path& out, PointCloud* keep
   keep->height = 1;
 }
 
+// The run as a map bundle (pipeline::make_map_bundle), the global map streamed into it.
+void save_map_bundle(const pipeline::Slam& slam, const Trajectory& trajectory, const fs::path& dir) {
+  io::MapBundle b = pipeline::make_map_bundle(slam, trajectory);
+  b.written_by = "arbor " ARBOR_VERSION_STRING;
+  io::write_map_bundle(dir, b, [&](const fs::path& map_pcd) {
+    using W = io::CloudStreamWriter;
+    W writer({{map_pcd, W::Format::PcdCompressed}}, slam.map_has_intensity());
+    slam.map_tiles([&](const PointCloud& tile) { writer.append(tile); });
+    writer.commit();
+  });
+}
+
+// A new session added to the bundle it was localised in; the global map rebuilt from every
+// session's keyframes at their optimised poses.
+nlohmann::json save_extended_bundle(const pipeline::Slam& slam, const Trajectory& trajectory,
+                                    const SlamRunOptions& o,
+                                    const std::vector<std::optional<Eigen::Isometry3d>>& located) {
+  pipeline::ExtendedMap e;
+  try {
+    e = pipeline::extend_map_bundle(*o.extend, slam, trajectory, located);
+  } catch (const std::runtime_error& failed) {
+    throw io::FormatError(o.save_map, "", std::string("not extended: ") + failed.what());
+  }
+  e.bundle.written_by = "arbor " ARBOR_VERSION_STRING;
+  const double leaf = slam.config().map_leaf_m;
+  io::write_map_bundle(o.save_map, e.bundle, [&](const fs::path& map_pcd) {
+    std::vector<Eigen::Vector3f> world;
+    for (const io::BundleKeyframe& k : e.bundle.keyframes) {
+      const Eigen::Isometry3f T = k.T_map_lidar.cast<float>();
+      for (const Eigen::Vector3f& p : k.cloud.points) world.push_back(T * p);
+    }
+    PointCloud map;
+    map.points = voxel_centroids(world, leaf);
+    map.width = static_cast<std::uint32_t>(map.points.size());
+    map.height = 1;
+    io::write_pcd(map_pcd, map, io::PcdEncoding::BinaryCompressed);
+  });
+  return {{"sessions", e.bundle.sessions},
+          {"keyframes", e.bundle.keyframes.size()},
+          {"links", e.links},
+          {"optimised", e.optimised}};
+}
+
 }  // namespace
 
 SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& config, const fs::path& out,
@@ -376,6 +334,15 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   WarningLog log;
   std::optional<double> last_stamp_s;
   bool interrupted = false;
+  // Extending a map: the same scans localised in it, each frame's map pose where it tracked.
+  std::unique_ptr<pipeline::Localizer> localizer;
+  std::vector<std::optional<Eigen::Isometry3d>> located;
+  if (o.extend) {
+    pipeline::LocalizerConfig lc;
+    lc.slam.frontend = config.frontend;
+    lc.slam.scan_context.descriptor = o.extend->scan_context;
+    localizer = std::make_unique<pipeline::Localizer>(*o.extend, lc);
+  }
   for (std::size_t i = 0; i < frames; ++i) {
     if (o.stop && *o.stop) {
       interrupted = true;
@@ -386,6 +353,11 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
     if (!scan) continue;
     const CpuMeter frame_clock;
     const pipeline::SlamFrameResult r = slam.process(*scan);
+    if (localizer) {
+      const pipeline::LocalizerFrame f = localizer->process(*scan);
+      located.push_back(f.status == pipeline::LocalizerStatus::Tracking ? std::optional(f.T_map_lidar)
+                                                                        : std::nullopt);
+    }
     last_stamp_s = scan->stamp_s;
     stats.add(r, 1e3 * frame_clock.wall_s());
     skips.predicted_only += r.frontend.predicted_only;
@@ -410,8 +382,14 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
   io::write_g2o(out / "graph.g2o", slam.graph());
   write_text_file(out / "loops.csv", loops_csv(slam.loops()));
   io::write_frontend_config(out / "config.yaml", config.frontend);
+  nlohmann::json extended;
+  if (o.extend)
+    extended = save_extended_bundle(slam, result.trajectory, o, located);
+  else if (!o.save_map.empty())
+    save_map_bundle(slam, result.trajectory, o.save_map);
   result.summary =
       summary_json(o, slam, stats, result.trajectory, wall_s, cpu, seq.name(), skips, interrupted);
+  if (o.extend) result.summary["extended_map"] = extended;
   write_json_file(out / "summary.json", result.summary);
   return result;
 }

@@ -12,6 +12,7 @@
 #include "arbor/core/point_cloud.hpp"
 #include "arbor/core/trajectory.hpp"
 #include "arbor/frontend/lidar_frontend.hpp"
+#include "arbor/io/map_bundle.hpp"
 #include "arbor/io/scan_source.hpp"
 #include "arbor/pipeline/slam_config.hpp"
 
@@ -27,6 +28,11 @@ struct SlamRunOptions {
   /// Also return the map in SlamRunResult::map (to score it); otherwise it is only streamed into
   /// map.pcd / map.ply, tile by tile, and never held whole.
   bool keep_map = false;
+  /// Also write a map bundle (io/map_bundle.hpp) into this folder; empty: none.
+  std::string save_map;
+  /// Multi-session mapping: the run is localised in this bundle as it goes and added to it as a new
+  /// session (pipeline::extend_map_bundle), written to save_map. nullptr: a map of its own.
+  const io::MapBundle* extend = nullptr;
 };
 
 struct SlamRunResult {
@@ -73,7 +79,8 @@ struct LoopFlags {
 
 /// Runs the pipeline over `seq` (a scan directory or a bag topic) and writes into `out` (created):
 /// trajectory.txt / trajectory_tum.txt (corrected), odometry.txt (the front end alone), map.pcd / map.ply,
-/// graph.g2o, loops.csv, config.yaml (the front end's) and summary.json (last), each through an
+/// graph.g2o, loops.csv, config.yaml (the front end's), the map bundle of options.save_map and
+/// summary.json (last), each through an
 /// io::AtomicFile (a kill never leaves half a file).
 /// A scan that cannot be used is skipped with a warning and gets no pose: unreadable (an io error,
 /// the message names the file), a stamp that is non-finite or not after the last processed one, or

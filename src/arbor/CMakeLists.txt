@@ -2,12 +2,12 @@ arbor_module(core DEPS Eigen3::Eigen)
 arbor_module(sim DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(frontend DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(backend DEPS arbor::core PRIVATE_DEPS Ceres::ceres)
-arbor_module(io DEPS arbor::core arbor::sim arbor::frontend arbor::backend PRIVATE_DEPS yaml-cpp PkgConfig::GEOGRAPHICLIB PNG::PNG
-             nlohmann_json::nlohmann_json)
+arbor_module(io DEPS arbor::core arbor::sim arbor::frontend arbor::backend arbor::loop PRIVATE_DEPS yaml-cpp PkgConfig::GEOGRAPHICLIB PNG::PNG
+             nlohmann_json::nlohmann_json fmt::fmt)
 arbor_module(eval DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(registration DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(loop DEPS arbor::core)
-arbor_module(pipeline DEPS arbor::core arbor::frontend arbor::loop arbor::registration arbor::backend)
+arbor_module(pipeline DEPS arbor::core arbor::frontend arbor::loop arbor::registration arbor::backend arbor::io)
 arbor_module(ros2 DEPS arbor::core arbor::io PRIVATE_DEPS PkgConfig::ZSTD PkgConfig::LZ4 SQLite::SQLite3 ZLIB::ZLIB
              yaml-cpp fmt::fmt)
 if(ARBOR_HAVE_ROS)

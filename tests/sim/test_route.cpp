@@ -438,3 +438,42 @@ TEST(PlanarDrive, ReadsAZUpTrajectoryWithItsStamps) {
 
 }  // namespace
 }  // namespace arbor::sim
+
+namespace arbor::sim {
+namespace {
+
+// Sessions: the same ground from another start, the other way round on even sessions; every
+// session's drive covers the waypoints of the first and is drivable.
+TEST(SessionWaypoints, SameGroundAnotherStartAndTheOtherWayOnEvenSessions) {
+  for (const RouteKind kind : {RouteKind::Short, RouteKind::Serpentine, RouteKind::Perimeter}) {
+    const std::vector<Eigen::Vector2d> first = route_waypoints(kind, small_layout());
+    EXPECT_EQ(session_waypoints(first, 1), first);
+    for (int session = 2; session <= 4; ++session) {
+      const std::vector<Eigen::Vector2d> w = session_waypoints(first, session);
+      ASSERT_GE(w.size(), first.size()) << to_string(kind);
+      EXPECT_LT((w.front() - w.back()).norm(), 1e-9) << "a closed route stays closed";
+      EXPECT_GT((w.front() - first.front()).norm(), 1.0) << to_string(kind) << " session " << session;
+      for (const Eigen::Vector2d& p : first) {  // every corner of the first drive is on this one
+        bool found = false;
+        for (const Eigen::Vector2d& q : w) found = found || (p - q).norm() < 1e-9;
+        EXPECT_TRUE(found) << to_string(kind) << " session " << session;
+      }
+      // Even sessions drive it the other way round: the corner after the start's next is, on the
+      // first drive, the one before it (a corner may be passed twice: any pass will do).
+      const std::size_t n = first.size() - 1;  // distinct corners of the closed route
+      bool forward = false, backward = false;
+      for (std::size_t i = 0; i < n; ++i) {
+        if ((first[i] - w[1]).norm() > 1e-9) continue;
+        forward = forward || (first[(i + 1) % n] - w[2]).norm() < 1e-9;
+        backward = backward || (first[(i + n - 1) % n] - w[2]).norm() < 1e-9;
+      }
+      EXPECT_TRUE(session % 2 == 0 ? backward : forward) << to_string(kind) << " session " << session;
+      EXPECT_NO_THROW(RobotPath(w, RouteConfig{}, vineyard_terrain(), 3));
+    }
+  }
+  EXPECT_THROW(session_waypoints(route_waypoints(RouteKind::Short, small_layout()), 0),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace arbor::sim

@@ -218,6 +218,8 @@ void DenseOdometry::add_to_map(const std::vector<Eigen::Vector3f>& points, const
   if (scans_ % 10 == 0) map_.remove_far(T.translation(), odometer_m_);
 }
 
+void DenseOdometry::add_prior_map(const std::vector<Eigen::Vector3d>& world) { map_.add(world, odometer_m_); }
+
 // The share of the thinned scan within 0.1 m of an upright surface of the map (a voxel whose normal
 // is within 45 deg of horizontal: trunks, canopy faces, walls). The ground agrees with any yaw and
 // any position along it, so counting it too scored a scan registered 15 deg off within 10 % of the

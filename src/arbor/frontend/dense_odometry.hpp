@@ -99,6 +99,10 @@ class DenseOdometry {
                             RetryContext* retry = nullptr);
   void commit(const DenseResult& result, const Eigen::Isometry3d& predicted,
               RecoveryMonitor* monitor = nullptr);
+  /// A prior map: `world` points added to the map as they are (a saved map to localise in, at its
+  /// map_leaf_m). register_scan() then aligns scans against it; commit() is not meant to follow
+  /// (it would add the scan and drop voxels far from it).
+  void add_prior_map(const std::vector<Eigen::Vector3d>& world);
   const GaussianVoxelMap& map() const { return map_; }
   double threshold_m() const;  ///< the gate the next scan will use
 

@@ -87,8 +87,8 @@ void LoopCloser::prepare(LoopJob& job) const {
   const auto start = std::chrono::steady_clock::now();
   job.cloud = std::make_shared<const CompactCloud>(
       keyframe_cloud(*job.scan, config_.keyframe_leaf_m, config_.keyframe_max_points));
-  if (config_.detector == LoopDetectorKind::ScanContext)
-    job.context = loop::make_scan_context(job.scan->points, detectors_->scan_context.config().descriptor);
+  // Every mode: the descriptor is also what a map bundle keeps for relocalisation.
+  job.context = loop::make_scan_context(job.scan->points, detectors_->scan_context.config().descriptor);
   job.scan.reset();
   job.prepare_ms = ms_since(start);
 }
@@ -115,6 +115,8 @@ LoopOutcome LoopCloser::process(LoopJob job) {
   }
   keyframes_.push_back(std::move(kf));
 
+  if (!job.context) job.context = loop::ScanContext{};
+  out.context = std::make_shared<const loop::ScanContext>(*job.context);
   if (config_.detector == LoopDetectorKind::ScanContext)
     detectors_->scan_context.add(std::move(*job.context), job.stamp_s);
   std::optional<Proposal> p;

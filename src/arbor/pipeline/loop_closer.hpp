@@ -51,6 +51,9 @@ struct Keyframe {
   /// 8 bytes a point). In Slam::keyframes() null until the keyframe's loop outcome is applied (always
   /// set after finish()).
   std::shared_ptr<const CompactCloud> cloud;
+  /// Its Scan Context descriptor (SlamConfig::scan_context's, made in every mode: a map bundle
+  /// keeps it); set with the cloud.
+  std::shared_ptr<const loop::ScanContext> context;
 };
 
 /// A new keyframe handed to loop closure.
@@ -72,6 +75,7 @@ struct LoopOutcome {
   std::size_t keyframe = 0;
   /// The scan's finite points voxel-downsampled (SlamConfig::keyframe_leaf_m), kept for the map.
   std::shared_ptr<const CompactCloud> cloud;
+  std::shared_ptr<const loop::ScanContext> context;  ///< the keyframe's descriptor
   /// The detector's proposal, when there was one, then the injected candidates (LoopRecord::injected).
   std::vector<LoopRecord> loops;
   /// Every keyframe's pose in the map frame (0 .. keyframe) when the graph was optimised; else empty

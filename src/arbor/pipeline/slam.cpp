@@ -89,6 +89,7 @@ void Slam::apply(LoopOutcome o, SlamFrameResult& out) {
   const std::size_t k = o.keyframe;
   if (k != poses_.size()) throw std::logic_error("Slam: loop outcomes out of order");
   keyframes_[k].cloud = std::move(o.cloud);
+  keyframes_[k].context = std::move(o.context);
   if (!o.poses.empty()) poses_.assign(o.poses.begin(), o.poses.begin() + static_cast<std::ptrdiff_t>(k));
   poses_.push_back(o.T_map_lidar);
   for (LoopRecord& l : o.loops) {

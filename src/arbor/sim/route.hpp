@@ -159,6 +159,12 @@ std::vector<Eigen::Vector2d> route_waypoints(const RouteConfig& config, const Sc
 /// The same with the default RouteConfig of `kind`.
 std::vector<Eigen::Vector2d> route_waypoints(RouteKind kind, const SceneLayout& layout);
 
+/// Session `session` (1, 2, ...) of a drive over the same ground (`arbor simulate --session`): 1 is
+/// the route as given; a closed route (back at its start) then starts in the middle of another
+/// segment, a third of the way further on per session, and even sessions drive it the other way
+/// round (an open route is only reversed on even sessions). std::invalid_argument for session < 1.
+std::vector<Eigen::Vector2d> session_waypoints(std::vector<Eigen::Vector2d> waypoints, int session);
+
 RouteKind route_kind_from_string(const std::string& name);  ///< throws std::invalid_argument
 std::string to_string(RouteKind kind);
 

@@ -124,6 +124,25 @@ std::vector<Eigen::Vector2d> route_waypoints(const RouteConfig& config, const Sc
   throw std::invalid_argument("route: unknown route kind");
 }
 
+std::vector<Eigen::Vector2d> session_waypoints(std::vector<Eigen::Vector2d> waypoints, int session) {
+  if (session < 1) throw std::invalid_argument("route: the session must be >= 1");
+  if (session == 1 || waypoints.size() < 2) return waypoints;
+  const bool closed = (waypoints.front() - waypoints.back()).norm() < 1e-6;
+  if (closed && waypoints.size() >= 3) {
+    // Start in the middle of another segment, a third of the route further on per session.
+    waypoints.pop_back();
+    const std::size_t n = waypoints.size();
+    const std::size_t k = (static_cast<std::size_t>(session - 1) * n / 3 + n / 6) % n;
+    const Eigen::Vector2d start = 0.5 * (waypoints[k] + waypoints[(k + 1) % n]);
+    std::vector<Eigen::Vector2d> turned{start};
+    for (std::size_t i = 1; i <= n; ++i) turned.push_back(waypoints[(k + i) % n]);
+    turned.push_back(start);
+    waypoints = std::move(turned);
+  }
+  if (session % 2 == 0) std::reverse(waypoints.begin(), waypoints.end());
+  return waypoints;
+}
+
 std::vector<Eigen::Vector2d> route_waypoints(RouteKind kind, const SceneLayout& layout) {
   RouteConfig config;
   config.kind = kind;
