@@ -1,6 +1,7 @@
 #include "node_params.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "arbor/frontend/sensor_config.hpp"
 #include "arbor/io/error.hpp"
@@ -22,6 +23,7 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   nh.param<std::string>("sensor", p.sensor, p.sensor);
   nh.param<std::string>("frontend", p.frontend, p.frontend);
   nh.param<std::string>("mode", p.mode, p.mode);
+  nh.param<std::string>("map_dir", p.map_dir, p.map_dir);
   nh.param<std::string>("output_dir", p.output_dir, p.output_dir);
   nh.param<std::string>("map_frame", p.map_frame, p.map_frame);
   nh.param<std::string>("odom_frame", p.odom_frame, p.odom_frame);
@@ -32,8 +34,10 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   nh.param("save_on_exit", p.save_on_exit, p.save_on_exit);
   nh.param("min_loop_age_s", p.min_loop_age_s, p.min_loop_age_s);
   const auto& modes = pipeline::slam_modes();
-  require(std::find(modes.begin(), modes.end(), p.mode) != modes.end(), "mode",
-          "unknown mode '" + p.mode + "' (loam, lego, sc-ndt-icp)");
+  require(p.mode == "localize" || std::find(modes.begin(), modes.end(), p.mode) != modes.end(), "mode",
+          "unknown mode '" + p.mode + "' (loam, lego, sc-ndt-icp, localize)");
+  require(p.mode != "localize" || !p.map_dir.empty(), "map_dir",
+          "~mode localize needs ~map_dir (a map bundle from arbor run --save-map or the node's ~save)");
   require(p.frontend.empty() || p.frontend == "lego" || p.frontend == "dense", "frontend",
           "unknown front end '" + p.frontend + "' (lego, dense)");
   require(!p.output_dir.empty(), "output_dir", "must not be empty");
@@ -45,9 +49,14 @@ NodeParams read_params(const ros::NodeHandle& nh) {
   return p;
 }
 
+bool localizing(const NodeParams& p) { return p.mode == "localize"; }
+
 pipeline::SlamConfig slam_config_of(const NodeParams& p) {
-  pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(p.mode);
-  if (!p.config_file.empty()) config.frontend = io::read_frontend_config(p.config_file);
+  pipeline::SlamConfig config = pipeline::SlamConfig::for_mode(localizing(p) ? "sc-ndt-icp" : p.mode);
+  if (!p.config_file.empty())
+    config.frontend = io::read_frontend_config(p.config_file);
+  else if (localizing(p))
+    config.frontend = io::read_frontend_config(std::filesystem::path(p.map_dir) / "config.yaml");
   if (!p.sensor.empty()) {
     try {
       config.frontend.sensor = frontend::sensor_preset(p.sensor);

@@ -11,11 +11,13 @@
 namespace arbor::ros_node {
 
 struct NodeParams {
-  std::string config_file;               ///< ~config: front-end YAML (empty: defaults)
-  std::string sensor;                    ///< ~sensor: preset, overrides the file's sensor when set
-  std::string frontend;                  ///< ~frontend: lego or dense, overrides the file's when set
-  std::string mode = "sc-ndt-icp";       ///< ~mode: loam | lego | sc-ndt-icp
-  std::string output_dir = "arbor-out";  ///< ~output_dir: where ~save and shutdown write
+  std::string config_file;          ///< ~config: front-end YAML (empty: defaults)
+  std::string sensor;               ///< ~sensor: preset, overrides the file's sensor when set
+  std::string frontend;             ///< ~frontend: lego or dense, overrides the file's when set
+  std::string mode = "sc-ndt-icp";  ///< ~mode: loam | lego | sc-ndt-icp | localize
+  std::string map_dir;              ///< ~map_dir: the map bundle ~mode localize localises in
+  std::string output_dir =
+      "arbor-out";  ///< ~output_dir: where ~save and shutdown write (a map bundle in map/)
   std::string map_frame = "map";
   std::string odom_frame = "odom";
   std::string base_frame = "base_link";  ///< the LiDAR frame (the node assumes base = LiDAR)
@@ -31,7 +33,10 @@ struct NodeParams {
 /// Reads ~ parameters. Throws io::ConfigError naming the parameter for a bad value.
 NodeParams read_params(const ::ros::NodeHandle& private_nh);
 
-/// The pipeline configuration of `params` (reads the YAML file). Throws io errors.
+bool localizing(const NodeParams& params);  ///< ~mode localize
+
+/// The pipeline configuration of `params` (reads the YAML file; in localize mode the bundle's
+/// config.yaml unless ~config is given). Throws io errors.
 pipeline::SlamConfig slam_config_of(const NodeParams& params);
 
 }  // namespace arbor::ros_node

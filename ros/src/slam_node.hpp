@@ -1,7 +1,11 @@
 #pragma once
 // ArborSLAM as a ROS1 node: PointCloud2 scans in; odometry, the path, the throttled global map,
 // the loop-closure markers and TF map -> odom -> base out; a ~save service (std_srvs/Trigger) that
-// writes the map and the trajectory, which the node also does when it shuts down.
+// writes the map, the trajectory and a map bundle, which the node also does when it shuts down.
+// With ~mode localize it localises in a saved bundle instead (pipeline/localizer.hpp): /initialpose
+// (geometry_msgs/PoseWithCovarianceStamped) optional, map -> odom published once fixed, odometry in
+// the map frame only while tracking.
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <ros/ros.h>
 #include <sensor_msgs/PointCloud2.h>
 #include <std_srvs/Trigger.h>
@@ -9,9 +13,11 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "arbor/pipeline/localizer.hpp"
 #include "arbor/pipeline/slam.hpp"
 #include "node_params.hpp"
 
@@ -29,15 +35,22 @@ class SlamNode {
 
  private:
   void on_cloud(const sensor_msgs::PointCloud2ConstPtr& msg);
+  void on_cloud_localize(const PointCloud& scan, const ::ros::Time& stamp, double dt_s);
+  void on_initial_pose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
   bool on_save(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   void publish(const pipeline::SlamFrameResult& r, const ::ros::Time& stamp, double dt_s);
   void publish_map(const ::ros::Time& stamp);
   void write_stats(const std::filesystem::path& file) const;
 
   NodeParams params_;
-  pipeline::Slam slam_;
+  std::unique_ptr<pipeline::Slam> slam_;            ///< mapping modes
+  std::unique_ptr<pipeline::Localizer> localizer_;  ///< ~mode localize
+  Trajectory tracked_;                              ///< localize: the tracked scans' map poses
+  std::size_t tracking_ = 0, fixes_ = 0;
+  pipeline::LocalizerStatus status_ = pipeline::LocalizerStatus::Relocalising;
+  Eigen::Isometry3d last_T_odom_lidar_ = Eigen::Isometry3d::Identity();
   ::ros::NodeHandle nh_, private_nh_;
-  ::ros::Subscriber cloud_sub_;
+  ::ros::Subscriber cloud_sub_, initial_pose_sub_;
   ::ros::Publisher odom_pub_, path_pub_, map_pub_, loops_pub_;
   ::ros::ServiceServer save_srv_;
   tf2_ros::TransformBroadcaster tf_;

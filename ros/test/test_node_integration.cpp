@@ -3,7 +3,7 @@
 // trajectory are checked against the simulator's ground truth, and SIGINT still saves. Loops close
 // while the bag plays (LeGO-LOAM's search with a 5 s minimum age finds old-enough keyframes behind
 // the robot on the 20 s route): every scan still gets its pose, and no callback waited for loop
-// closure (node_stats.json).
+// closure (node_stats.json). Then a second node localises in the map bundle the first one saved.
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
@@ -128,6 +128,10 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
     arbor::test::ChildProcess bad({ARBOR_NODE_BINARY, "__name:=arbor_bad", "_mode:=nope"}, log.string());
     ASSERT_TRUE(bad.wait_for(30s));
     EXPECT_EQ(bad.exit_code(), 2);
+    arbor::test::ChildProcess no_map({ARBOR_NODE_BINARY, "__name:=arbor_bad2", "_mode:=localize"},
+                                     log.string());
+    ASSERT_TRUE(no_map.wait_for(30s));
+    EXPECT_EQ(no_map.exit_code(), 2) << "~mode localize without ~map_dir";
   }
   arbor::test::ChildProcess node(
       {ARBOR_NODE_BINARY, "__name:=arbor", "points:=/points", "_mode:=lego", "_min_loop_age_s:=5.0",
@@ -224,6 +228,51 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
   EXPECT_EQ(node.exit_code(), 0);
   EXPECT_TRUE(fs::exists(out / "map.pcd"));
   EXPECT_TRUE(fs::exists(out / "trajectory_tum.txt"));
+
+  // ~save also wrote a map bundle: a second node localises in it (~mode localize, no initial pose)
+  // while the bag plays again, and publishes odometry in the map frame only while tracking.
+  ASSERT_TRUE(fs::exists(out / "map" / "manifest.json"));
+  const fs::path out_loc = dir / "out_localize";
+  arbor::test::ChildProcess loc({ARBOR_NODE_BINARY, "__name:=arbor_loc", "points:=/points", "_mode:=localize",
+                                 "_map_dir:=" + (out / "map").string(), "_output_dir:=" + out_loc.string()},
+                                log.string());
+  Received loc_odom;
+  ros::Subscriber loc_sub = nh.subscribe<nav_msgs::Odometry>(
+      "/arbor_loc/odometry", 2000, [&loc_odom](const nav_msgs::Odometry::ConstPtr& m) {
+        std::lock_guard<std::mutex> lock(loc_odom.m);
+        loc_odom.stamps.push_back(m->header.stamp.toSec());
+        loc_odom.positions.emplace_back(m->pose.pose.position.x, m->pose.pose.position.y,
+                                        m->pose.pose.position.z);
+      });
+  ASSERT_TRUE(ros::service::waitForService("/arbor_loc/save", 60000))
+      << "the localiser did not come up, see " << log;
+  ASSERT_TRUE(wait_until([&loc_sub] { return loc_sub.getNumPublishers() > 0; }, 10s));
+  arbor::test::ChildProcess replay({"rosbag", "play", "-q", "--wait-for-subscribers", bag.string()},
+                                   log.string());
+  ASSERT_TRUE(replay.wait_for(120s)) << "rosbag play did not finish";
+  std::size_t before = 0;  // the queue drains: the count stops growing for a second
+  wait_until(
+      [&] {
+        const std::size_t n = loc_odom.size();
+        const bool settled = n == before && n > 0;
+        before = n;
+        return settled;
+      },
+      30s);
+  std_srvs::Trigger save_loc;
+  ASSERT_TRUE(ros::service::call("/arbor_loc/save", save_loc));
+  EXPECT_TRUE(save_loc.response.success) << save_loc.response.message;
+  const double loc_rmse = rmse_against(gt, loc_odom.stamps, loc_odom.positions, paired);
+  EXPECT_EQ(paired, loc_odom.size());
+  EXPECT_GE(loc_odom.size(), scans * 8 / 10) << "tracked scans";
+  EXPECT_LT(loc_rmse, 0.10) << "localised odometry RMSE in the map frame";
+  const nlohmann::json loc_stats = arbor::test::read_json(out_loc / "node_stats.json");
+  EXPECT_EQ(loc_stats["tracking"].get<std::size_t>(), loc_odom.size());
+  EXPECT_GE(loc_stats["fixes"].get<std::size_t>(), 1u);
+  std::printf("localiser node: %zu of %zu scans tracked, RMSE %.3f m in the map frame\n", loc_odom.size(),
+              scans, loc_rmse);
+  loc.stop(SIGINT, 30s);
+  EXPECT_EQ(loc.exit_code(), 0);
   spinner.stop();
   ros::shutdown();
   core.stop(SIGINT, 10s);

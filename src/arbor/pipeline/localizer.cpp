@@ -257,6 +257,7 @@ LocalizerFrame Localizer::process(const PointCloud& scan) {
   const frontend::FrontendResult f = frontend_.process(scan);
   // The front end's odometry: the motion prior in its own frame.
   const Eigen::Isometry3d T_odom_lidar = f.T_world_lidar;
+  out.T_odom_lidar = T_odom_lidar;
   const std::size_t index = scans_++;
   if (have_pose_) {
     if (track(scan, T_odom_lidar, out)) {

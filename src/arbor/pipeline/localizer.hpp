@@ -86,6 +86,8 @@ struct LocalizerFrame {
   LocalizerStatus status = LocalizerStatus::Relocalising;
   /// The LiDAR's pose in the map frame: meaningful only when status is Tracking.
   Eigen::Isometry3d T_map_lidar = Eigen::Isometry3d::Identity();
+  /// The front end's odometry at this scan (its own frame; map_from_odom() x this = T_map_lidar).
+  Eigen::Isometry3d T_odom_lidar = Eigen::Isometry3d::Identity();
   bool fixed_here = false;   ///< a global relocalisation succeeded at this scan
   double score = 0.0;        ///< share of the scan on the map's upright surfaces (tracking)
   int relocalise_tries = 0;  ///< candidate registrations run at this scan
