@@ -98,6 +98,19 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
   return true;
 }
 
+// Lets the node drain its queue: the count stops growing (or every scan is in).
+void wait_until_drained(Received& received, std::size_t all) {
+  std::size_t last = 0;
+  wait_until(
+      [&] {
+        const std::size_t n = received.size();
+        const bool settled = n == all || (n == last && n > 0);
+        last = n;
+        return settled;
+      },
+      30s);
+}
+
 }  // namespace
 
 TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
@@ -165,16 +178,7 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
                                  log.string());
   ASSERT_TRUE(play.wait_for(120s)) << "rosbag play did not finish";
   EXPECT_EQ(play.exit_code(), 0);
-  // Let the node drain its queue: the count stops growing (or every scan is in).
-  std::size_t last = 0;
-  wait_until(
-      [&] {
-        const std::size_t n = odom.size();
-        const bool settled = n == scans || (n == last && n > 0);
-        last = n;
-        return settled;
-      },
-      30s);
+  wait_until_drained(odom, scans);
 
   std_srvs::Trigger save;
   ASSERT_TRUE(ros::service::call("/arbor/save", save));
@@ -250,15 +254,7 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
   arbor::test::ChildProcess replay({"rosbag", "play", "-q", "--wait-for-subscribers", bag.string()},
                                    log.string());
   ASSERT_TRUE(replay.wait_for(120s)) << "rosbag play did not finish";
-  std::size_t before = 0;  // the queue drains: the count stops growing for a second
-  wait_until(
-      [&] {
-        const std::size_t n = loc_odom.size();
-        const bool settled = n == before && n > 0;
-        before = n;
-        return settled;
-      },
-      30s);
+  wait_until_drained(loc_odom, scans);
   std_srvs::Trigger save_loc;
   ASSERT_TRUE(ros::service::call("/arbor_loc/save", save_loc));
   EXPECT_TRUE(save_loc.response.success) << save_loc.response.message;
