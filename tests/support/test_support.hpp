@@ -16,12 +16,44 @@ inline std::filesystem::path data_dir() {
   return ARBOR_DATA_DIR;
 }
 
-/// A fresh, empty directory under the system temp dir, unique per test name.
+/// The scratch directories this process made, removed when it exits, whether its tests passed or
+/// failed (a test that fails an ASSERT never reaches its own clean-up), unless ARBOR_KEEP_TEST_DIRS=1
+/// (to look at what a failing test left). A crash skips it: the next run of the same test, which
+/// gets the same name only with the same process id, starts from an empty directory anyway.
+class ScratchDirs {
+ public:
+  static ScratchDirs& instance() {
+    static ScratchDirs dirs;
+    return dirs;
+  }
+  static bool keep() {
+    const char* env = std::getenv("ARBOR_KEEP_TEST_DIRS");
+    return env != nullptr && std::string(env) == "1";
+  }
+  void add(const std::filesystem::path& dir) { dirs_.push_back(dir); }
+  ScratchDirs(const ScratchDirs&) = delete;
+  ScratchDirs& operator=(const ScratchDirs&) = delete;
+  ~ScratchDirs() {
+    if (keep()) return;
+    for (const std::filesystem::path& dir : dirs_) {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  }
+
+ private:
+  ScratchDirs() = default;
+  std::vector<std::filesystem::path> dirs_;
+};
+
+/// A fresh, empty directory under the system temp dir, unique per test name and process; removed at
+/// the process's exit (ScratchDirs).
 inline std::filesystem::path scratch_dir(const std::string& name) {
   // The process id keeps tests that ctest runs in parallel (one process each) out of each other's way.
   auto dir = std::filesystem::temp_directory_path() / ("arbor_test_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
+  ScratchDirs::instance().add(dir);
   return dir;
 }
 
@@ -60,8 +92,10 @@ struct CommandResult {
 
 /// Runs a shell command, capturing stdout and stderr separately (stderr via a temp file).
 inline CommandResult run_command(const std::string& command) {
-  const auto err_file = std::filesystem::temp_directory_path() /
-                        ("arbor_test_stderr_" + std::to_string(reinterpret_cast<std::uintptr_t>(&command)));
+  // The process id too: the same stack address in two test processes would share one file.
+  const auto err_file =
+      std::filesystem::temp_directory_path() / ("arbor_test_stderr_" + std::to_string(getpid()) + "_" +
+                                                std::to_string(reinterpret_cast<std::uintptr_t>(&command)));
   CommandResult r;
   FILE* pipe = popen((command + " 2>" + err_file.string()).c_str(), "r");
   if (!pipe) return r;
