@@ -37,10 +37,12 @@ if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
 endif()
 
 add_library(arbor_warnings INTERFACE)
-target_compile_options(arbor_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                                -Wold-style-cast -Wcast-align -Woverloaded-virtual)
+# C++ only: the one C source compiled here is the reference LZF codec, built as its authors wrote it.
+set(_arbor_warning_flags -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align
+                         -Woverloaded-virtual)
+target_compile_options(arbor_warnings INTERFACE "$<$<COMPILE_LANGUAGE:CXX>:${_arbor_warning_flags}>")
 if(ARBOR_WERROR)
-  target_compile_options(arbor_warnings INTERFACE -Werror)
+  target_compile_options(arbor_warnings INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-Werror>)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -58,6 +60,11 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
+# PCD's binary_compressed: the reference LZF (liblzf-dev) compiled into arbor_io from the sources
+# Debian ships for embedding (liblzf::embed), with the hash table cleared before each call
+# (INIT_HTAB=1): the shared library leaves it uninitialised, and its header warns that the same
+# input may then compress to other bytes on another run; outputs must be reproducible.
+find_package(liblzf CONFIG REQUIRED)
 include(cmake/ArborRos.cmake)  # optional ROS1: ARBOR_WITH_ROS -> ARBOR_HAVE_ROS
 
 # Test data lives beside the repository (../shared/data); ARBOR_DATA_DIR in the environment overrides it.

@@ -23,6 +23,8 @@ packages=(
   # ROS 2 bags with no ROS 2 (Debian 12 has none): MCAP chunks in zstd / lz4 (CRC32 from zlib),
   # rosbag2's SQLite storage
   libzstd-dev liblz4-dev libsqlite3-dev zlib1g-dev
+  # PCD binary_compressed: the reference LZF codec (its sources are compiled into arbor_io)
+  liblzf-dev
   # ROS1 (Debian's Noetic-era packages): bag input, the node under ros/ and its integration test
   librosbag-dev libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libtf2-ros-dev libstd-srvs-dev libroslz4-dev

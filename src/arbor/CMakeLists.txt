@@ -3,7 +3,10 @@ arbor_module(sim DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(frontend DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(backend DEPS arbor::core PRIVATE_DEPS Ceres::ceres)
 arbor_module(io DEPS arbor::core arbor::sim arbor::frontend arbor::backend arbor::loop PRIVATE_DEPS yaml-cpp PkgConfig::GEOGRAPHICLIB PNG::PNG
-             nlohmann_json::nlohmann_json fmt::fmt)
+             nlohmann_json::nlohmann_json fmt::fmt liblzf::embed)
+get_target_property(_lzf_sources liblzf::embed INTERFACE_SOURCES)
+set_source_files_properties(${_lzf_sources} TARGET_DIRECTORY arbor_io PROPERTIES COMPILE_DEFINITIONS "INIT_HTAB=1"
+                                                                             COMPILE_OPTIONS "-w")
 arbor_module(eval DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(registration DEPS arbor::core PRIVATE_DEPS TBB::tbb)
 arbor_module(loop DEPS arbor::core)

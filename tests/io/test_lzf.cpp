@@ -1,4 +1,5 @@
-// LZF: round trips, a stream written by hand from the format description, and corrupt streams.
+// LZF (the reference codec, liblzf): round trips, repeatable compression, a stream written by hand
+// from the format description, and corrupt streams (their errors naming the chunk at fault).
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -68,6 +69,21 @@ TEST(Lzf, RoundTripMixedRunsAndNoise) {
     for (std::size_t k = 0; k < 300; ++k) input.push_back(input[start + k % distance]);
   }
   EXPECT_EQ(round_trip(input), input);
+}
+
+// The same bytes compress to the same stream whatever was compressed before: outputs are
+// reproducible. The codec is built with its hash table cleared on every call (INIT_HTAB=1) so that
+// this holds by construction; Debian's shared liblzf (table left uninitialised, its header warning
+// that output may differ between runs) also passed this check when tried by hand.
+TEST(Lzf, CompressionIsRepeatable) {
+  Bytes input = random_bytes(5000, 3);
+  for (int i = 0; i < 20000; ++i) input.push_back(static_cast<std::uint8_t>("vine "[i % 5]));
+  const Bytes first = lzf_compress(input.data(), input.size());
+  for (unsigned seed = 10; seed < 14; ++seed) {
+    const Bytes other = random_bytes(40000, seed);
+    lzf_compress(other.data(), other.size());
+    EXPECT_EQ(lzf_compress(input.data(), input.size()), first) << seed;
+  }
 }
 
 TEST(Lzf, DecompressesHandMadeStream) {

@@ -1,44 +1,56 @@
+// The reference LZF (liblzf-dev, Marc Lehmann's; compiled into arbor_io from Debian's sources)
+// compresses and decompresses. What is ours: the error of a stream it refuses names the chunk at
+// fault, found by walking the control bytes without writing anything (liblzf says only that the
+// stream is corrupt or too long).
 #include "arbor/io/lzf.hpp"
 
-#include <algorithm>
-#include <cstring>
+extern "C" {
+#include <lzf.h>
+}
+
+#include <cerrno>
+#include <limits>
 
 namespace arbor::io {
 namespace {
 
-constexpr std::size_t kMaxLiteral = 32;     // control bytes 0..31
-constexpr std::size_t kMaxDistance = 8192;  // 13-bit offset, stored minus one
-constexpr std::size_t kMinMatch = 3;
-constexpr std::size_t kMaxMatch = 264;     // 7 + 255 extension + 2
+constexpr std::size_t kMaxLiteral = 32;    // control bytes 0..31
 constexpr std::size_t kMaxExpansion = 88;  // a 3-byte back-reference yields at most 264 bytes
-constexpr unsigned kHashBits = 14;
 
-std::uint32_t hash3(const std::uint8_t* p) {
-  const std::uint32_t v = (std::uint32_t{p[0]} << 16) | (std::uint32_t{p[1]} << 8) | std::uint32_t{p[2]};
-  return (v * 2654435761u) >> (32 - kHashBits);
-}
-
-void emit_literals(std::vector<std::uint8_t>& out, const std::uint8_t* begin, std::size_t count) {
-  while (count > 0) {
-    const std::size_t run = std::min(count, kMaxLiteral);
-    out.push_back(static_cast<std::uint8_t>(run - 1));
-    out.insert(out.end(), begin, begin + run);
-    begin += run;
-    count -= run;
+// Where and why a stream that should give expected_size bytes fails: the first chunk that runs past
+// the input, reaches before the start of the output or past expected_size, else the size produced.
+LzfError fault_of(const std::uint8_t* data, std::size_t size, std::size_t expected_size) {
+  std::size_t pos = 0, produced = 0;
+  while (pos < size) {
+    const std::size_t chunk = pos;
+    const std::size_t control = data[pos++];
+    if (control < kMaxLiteral) {
+      const std::size_t run = control + 1;
+      if (run > size - pos)
+        return {chunk, "literal run of " + std::to_string(run) + " bytes overruns the end of the input"};
+      if (run > expected_size - produced)
+        return {chunk, "output exceeds the expected " + std::to_string(expected_size) + " bytes"};
+      produced += run;
+      pos += run;
+      continue;
+    }
+    std::size_t length = control >> 5;
+    if (length == 7) {
+      if (pos >= size) return {chunk, "back-reference length byte missing at the end of the input"};
+      length += data[pos++];
+    }
+    if (pos >= size) return {chunk, "back-reference offset byte missing at the end of the input"};
+    const std::size_t distance = ((control & 0x1fu) << 8) + data[pos++] + 1;
+    length += 2;
+    if (distance > produced)
+      return {chunk, "back-reference reaches " + std::to_string(distance) + " bytes back but only " +
+                         std::to_string(produced) + " have been produced"};
+    if (length > expected_size - produced)
+      return {chunk, "output exceeds the expected " + std::to_string(expected_size) + " bytes"};
+    produced += length;
   }
-}
-
-void emit_reference(std::vector<std::uint8_t>& out, std::size_t distance, std::size_t length) {
-  const std::size_t back = distance - 1;
-  const std::size_t extra = length - 2;
-  const auto high = static_cast<std::uint8_t>(back >> 8);
-  if (extra < 7) {
-    out.push_back(static_cast<std::uint8_t>((extra << 5) | high));
-  } else {
-    out.push_back(static_cast<std::uint8_t>((7u << 5) | high));
-    out.push_back(static_cast<std::uint8_t>(extra - 7));
-  }
-  out.push_back(static_cast<std::uint8_t>(back & 0xffu));
+  return {size, "stream produced " + std::to_string(produced) + " bytes, expected " +
+                    std::to_string(expected_size)};
 }
 
 }  // namespace
@@ -49,84 +61,39 @@ LzfError::LzfError(std::size_t offset, const std::string& detail)
       detail_(detail) {}
 
 std::vector<std::uint8_t> lzf_compress(const std::uint8_t* data, std::size_t size) {
-  std::vector<std::uint8_t> out;
-  out.reserve(size + size / kMaxLiteral + 1);
-  // Per hash bucket, one plus the position of the latest 3-byte sequence seen (0 = none yet).
-  std::vector<std::size_t> last_seen(std::size_t{1} << kHashBits, 0);
-  std::size_t literal_start = 0;
-  std::size_t pos = 0;
-  while (pos + kMinMatch <= size) {
-    const std::uint32_t bucket = hash3(data + pos);
-    const std::size_t candidate = last_seen[bucket];
-    last_seen[bucket] = pos + 1;
-    if (candidate == 0 || pos + 1 - candidate > kMaxDistance ||
-        std::memcmp(data + candidate - 1, data + pos, kMinMatch) != 0) {
-      ++pos;
-      continue;
-    }
-    const std::size_t ref = candidate - 1;
-    const std::size_t limit = std::min(kMaxMatch, size - pos);
-    std::size_t length = kMinMatch;
-    while (length < limit && data[ref + length] == data[pos + length]) ++length;
-    emit_literals(out, data + literal_start, pos - literal_start);
-    emit_reference(out, pos - ref, length);
-    // Index the inside of the match as well, so later repeats find the nearest copy.
-    for (std::size_t k = pos + 1; k < pos + length && k + kMinMatch <= size; ++k)
-      last_seen[hash3(data + k)] = k + 1;
-    pos += length;
-    literal_start = pos;
-  }
-  emit_literals(out, data + literal_start, size - literal_start);
+  if (size == 0) return {};
+  if (size > std::numeric_limits<unsigned>::max() / 2)
+    throw std::length_error("lzf_compress: more than 2 GB in one block");
+  // liblzf's output stays under 104 % of the input; this room never makes it give up.
+  std::vector<std::uint8_t> out(size + size / 16 + 64);
+  const unsigned n =
+      ::lzf_compress(data, static_cast<unsigned>(size), out.data(), static_cast<unsigned>(out.size()));
+  if (n == 0) throw std::logic_error("lzf_compress: the output buffer was too small");
+  out.resize(n);
   return out;
 }
 
 std::vector<std::uint8_t> lzf_decompress(const std::uint8_t* data, std::size_t size,
                                          std::size_t expected_size) {
-  // Checked up front so a corrupt size field cannot make us reserve gigabytes.
-  if (expected_size / kMaxExpansion > size) {
+  // Checked up front so a corrupt size field cannot make us allocate gigabytes.
+  if (expected_size / kMaxExpansion > size)
     throw LzfError(
         size, std::to_string(size) + " compressed bytes cannot expand to " + std::to_string(expected_size));
+  if (size > std::numeric_limits<unsigned>::max() || expected_size > std::numeric_limits<unsigned>::max())
+    throw LzfError(0, "more than 4 GB in one block");
+  std::vector<std::uint8_t> out(expected_size);
+  if (size == 0) {
+    if (expected_size == 0) return out;
+    throw fault_of(data, size, expected_size);
   }
-  std::vector<std::uint8_t> out;
-  out.reserve(expected_size);
-  std::size_t pos = 0;
-  while (pos < size) {
-    const std::size_t chunk = pos;
-    const std::size_t control = data[pos++];
-    if (control < kMaxLiteral) {
-      const std::size_t run = control + 1;
-      if (run > size - pos) {
-        throw LzfError(chunk,
-                       "literal run of " + std::to_string(run) + " bytes overruns the end of the input");
-      }
-      if (run > expected_size - out.size())
-        throw LzfError(chunk, "output exceeds the expected " + std::to_string(expected_size) + " bytes");
-      out.insert(out.end(), data + pos, data + pos + run);
-      pos += run;
-      continue;
-    }
-    std::size_t length = control >> 5;
-    if (length == 7) {
-      if (pos >= size) throw LzfError(chunk, "back-reference length byte missing at the end of the input");
-      length += data[pos++];
-    }
-    if (pos >= size) throw LzfError(chunk, "back-reference offset byte missing at the end of the input");
-    const std::size_t distance = ((control & 0x1fu) << 8) + data[pos++] + 1;
-    length += 2;
-    if (distance > out.size()) {
-      throw LzfError(chunk, "back-reference reaches " + std::to_string(distance) + " bytes back but only " +
-                                std::to_string(out.size()) + " have been produced");
-    }
-    if (length > expected_size - out.size())
-      throw LzfError(chunk, "output exceeds the expected " + std::to_string(expected_size) + " bytes");
-    // Byte by byte on purpose: an overlapping copy (distance < length) repeats the pattern.
-    std::size_t from = out.size() - distance;
-    for (std::size_t k = 0; k < length; ++k) out.push_back(out[from++]);
-  }
-  if (out.size() != expected_size) {
-    throw LzfError(size, "stream produced " + std::to_string(out.size()) + " bytes, expected " +
-                             std::to_string(expected_size));
-  }
+  // One byte of room more than expected: a stream that produces more fails here as too long
+  // (E2BIG) rather than being cut to size.
+  out.resize(expected_size + 1);
+  errno = 0;
+  const unsigned n =
+      ::lzf_decompress(data, static_cast<unsigned>(size), out.data(), static_cast<unsigned>(out.size()));
+  if (n != expected_size) throw fault_of(data, size, expected_size);
+  out.resize(expected_size);
   return out;
 }
 

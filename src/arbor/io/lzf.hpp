@@ -1,5 +1,6 @@
 #pragma once
-// LZF, the byte-oriented LZ77 variant PCD's binary_compressed encoding uses. The stream is a
+// LZF, the byte-oriented LZ77 variant PCD's binary_compressed encoding uses, through the reference
+// implementation (liblzf-dev, compiled in; see lzf.cpp). The stream is a
 // sequence of chunks, each opened by a control byte c:
 //   c < 32   : a literal run; the next c + 1 bytes are copied to the output.
 //   c >= 32  : a back-reference; length L = (c >> 5), and when L == 7 the next byte is added to it;
