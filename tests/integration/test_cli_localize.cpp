@@ -89,6 +89,9 @@ TEST(CliLocalize, ASecondSessionIsLocalisedInTheFirstSessionsMapAndAnotherScenes
                              (dir / "s2").string() + " --out " + (dir / "wrong").string())));
   const auto wrong = test::read_json(dir / "wrong" / "summary.json");
   EXPECT_EQ(wrong["tracking"].get<int>(), 0);
+  // Relocalising for the first 5 s, then `lost` (not in this map, as far as it can tell).
+  EXPECT_GT(wrong["lost"].get<int>(), 100);
+  EXPECT_LE(wrong["relocalising"].get<int>(), 26);
   EXPECT_TRUE(wrong["time_to_first_fix_s"].is_null());
   fs::remove_all(dir);
 }

@@ -70,6 +70,7 @@ void LocalizerConfig::validate() const {
   require(max_correction_m > 0.0 && max_correction_rad > 0.0, "max_correction", "must be > 0");
   require(min_score_ratio >= 0.0 && min_score_ratio < 1.0, "min_score_ratio", "must be in [0, 1)");
   require(lost_after >= 1, "lost_after", "must be >= 1");
+  require(search_lost_after_s > 0.0, "search_lost_after_s", "must be > 0");
   require(min_fix_map_score >= 0.0 && min_fix_map_score < 1.0, "min_fix_map_score", "must be in [0, 1)");
   require(min_track_map_score >= 0.0 && min_track_map_score < 1.0, "min_track_map_score",
           "must be in [0, 1)");
@@ -273,7 +274,12 @@ LocalizerFrame Localizer::process(const PointCloud& scan) {
     out.ms = ms_since(start);
     return out;
   }
-  out.status = poor_ > 0 ? LocalizerStatus::Lost : LocalizerStatus::Relocalising;
+  if (!searching_) {
+    searching_ = true;
+    search_since_s_ = scan.stamp_s;
+  }
+  const bool long_search = scan.stamp_s - search_since_s_ >= config_.search_lost_after_s;
+  out.status = poor_ > 0 || long_search ? LocalizerStatus::Lost : LocalizerStatus::Relocalising;
   if (initial_pose_) {
     initial_pose_ = false;
     T_map_odom_ = initial_T_map_lidar_ * T_odom_lidar.inverse();
@@ -286,6 +292,7 @@ LocalizerFrame Localizer::process(const PointCloud& scan) {
       T_map_odom_ = d.T_world_lidar * T_odom_lidar.inverse();
       recent_scores_.assign(1, d.score);
       have_pose_ = true;
+      searching_ = false;
       poor_ = 0;
       out.status = LocalizerStatus::Tracking;
       out.T_map_lidar = d.T_world_lidar;
@@ -302,6 +309,7 @@ LocalizerFrame Localizer::process(const PointCloud& scan) {
     last_try_ = index;
     if (relocalise(scan, T_odom_lidar, out)) {
       have_pose_ = true;
+      searching_ = false;
       poor_ = 0;
       out.status = LocalizerStatus::Tracking;
     }

@@ -29,6 +29,8 @@
 
 namespace arbor::pipeline {
 
+/// Relocalising: no pose yet, searching; tracking: a pose it is confident in; lost: tracking was
+/// lost, or the search has found nothing for LocalizerConfig::search_lost_after_s (it goes on).
 enum class LocalizerStatus { Relocalising, Tracking, Lost };
 const char* to_string(LocalizerStatus status);
 
@@ -78,6 +80,10 @@ struct LocalizerConfig {
   double max_correction_rad = 0.1;
   double min_score_ratio = 0.6;
   int lost_after = 3;
+  /// Relocalising for longer than this without a fix (from the start, or since tracking was lost):
+  /// the scans are `lost`, the localiser's word for "not in this map as far as it can tell" (it keeps
+  /// trying). The first fix is expected within it inside the mapped area.
+  double search_lost_after_s = 5.0;
   void validate() const;  ///< throws std::invalid_argument naming the field
 };
 
@@ -130,6 +136,8 @@ class Localizer {
   double map_score_ = 0.0;  ///< the median score of the map's own keyframes on it
   std::optional<Eigen::Isometry3d> pending_T_map_odom_;  ///< a fix waiting for its confirmation
   int poor_ = 0;
+  double search_since_s_ = 0.0;  ///< stamp at which the present search began
+  bool searching_ = false;
   std::size_t scans_ = 0, last_try_ = 0;
   bool tried_ = false;
 };
