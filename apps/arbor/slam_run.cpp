@@ -354,7 +354,8 @@ SlamRunResult run_slam(const io::ScanSource& seq, const pipeline::SlamConfig& co
     const CpuMeter frame_clock;
     const pipeline::SlamFrameResult r = slam.process(*scan);
     if (localizer) {
-      const pipeline::LocalizerFrame f = localizer->process(*scan);
+      // The mapping run's odometry is the localiser's motion prior: one front end, not two.
+      const pipeline::LocalizerFrame f = localizer->process(*scan, r.frontend.T_world_lidar);
       located.push_back(f.status == pipeline::LocalizerStatus::Tracking ? std::optional(f.T_map_lidar)
                                                                         : std::nullopt);
     }

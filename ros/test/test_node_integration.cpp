@@ -98,6 +98,16 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
   return true;
 }
 
+// Each odometry message's stamp and position into `received`.
+ros::Subscriber subscribe_odometry(ros::NodeHandle& nh, const std::string& topic, Received& received) {
+  return nh.subscribe<nav_msgs::Odometry>(topic, 2000, [&received](const nav_msgs::Odometry::ConstPtr& m) {
+    std::lock_guard<std::mutex> lock(received.m);
+    received.stamps.push_back(m->header.stamp.toSec());
+    received.positions.emplace_back(m->pose.pose.position.x, m->pose.pose.position.y,
+                                    m->pose.pose.position.z);
+  });
+}
+
 // Lets the node drain its queue: the count stops growing (or every scan is in).
 void wait_until_drained(Received& received, std::size_t all) {
   std::size_t last = 0;
@@ -152,13 +162,7 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
       log.string());
   Received odom;
   ros::NodeHandle nh;
-  ros::Subscriber sub = nh.subscribe<nav_msgs::Odometry>(
-      "/arbor/odometry", 2000, [&odom](const nav_msgs::Odometry::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(odom.m);
-        odom.stamps.push_back(m->header.stamp.toSec());
-        odom.positions.emplace_back(m->pose.pose.position.x, m->pose.pose.position.y,
-                                    m->pose.pose.position.z);
-      });
+  ros::Subscriber sub = subscribe_odometry(nh, "/arbor/odometry", odom);
   std::atomic<std::size_t> map_messages{0}, map_points{0}, path_poses{0};
   ros::Subscriber map_sub = nh.subscribe<sensor_msgs::PointCloud2>(
       "/arbor/map", 10, [&](const sensor_msgs::PointCloud2::ConstPtr& m) {
@@ -241,13 +245,7 @@ TEST(RosNode, FollowsABagPlayedOnATopicAndSavesOnRequestAndOnSigint) {
                                  "_map_dir:=" + (out / "map").string(), "_output_dir:=" + out_loc.string()},
                                 log.string());
   Received loc_odom;
-  ros::Subscriber loc_sub = nh.subscribe<nav_msgs::Odometry>(
-      "/arbor_loc/odometry", 2000, [&loc_odom](const nav_msgs::Odometry::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(loc_odom.m);
-        loc_odom.stamps.push_back(m->header.stamp.toSec());
-        loc_odom.positions.emplace_back(m->pose.pose.position.x, m->pose.pose.position.y,
-                                        m->pose.pose.position.z);
-      });
+  ros::Subscriber loc_sub = subscribe_odometry(nh, "/arbor_loc/odometry", loc_odom);
   ASSERT_TRUE(ros::service::waitForService("/arbor_loc/save", 60000))
       << "the localiser did not come up, see " << log;
   ASSERT_TRUE(wait_until([&loc_sub] { return loc_sub.getNumPublishers() > 0; }, 10s));

@@ -35,6 +35,12 @@ double ms_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+bool Localizer::small_step(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) const {
+  const Eigen::Isometry3d step = from.inverse() * to;
+  return step.translation().norm() <= config_.max_correction_m &&
+         rotation_angle_rad(step.linear()) <= config_.max_correction_rad;
+}
+
 const char* to_string(LocalizerStatus status) {
   switch (status) {
     case LocalizerStatus::Relocalising:
@@ -184,10 +190,7 @@ bool Localizer::relocalise(const PointCloud& scan, const Eigen::Isometry3d& T_od
     if (!registration::accepted(r, config_.relocalisation) || !near_keyframe) continue;
     const frontend::DenseResult d = tracker_->register_scan(scan, r.T_target_source);
     if (!d.registered) continue;
-    const Eigen::Isometry3d step = r.T_target_source.inverse() * d.T_world_lidar;
-    if (step.translation().norm() > config_.max_correction_m ||
-        rotation_angle_rad(step.linear()) > config_.max_correction_rad)
-      continue;
+    if (!small_step(r.T_target_source, d.T_world_lidar)) continue;
     if (d.score < config_.min_fix_map_score * map_score_) continue;
     fixes.push_back({d.score, d.T_world_lidar});
   }
@@ -228,15 +231,13 @@ bool Localizer::relocalise(const PointCloud& scan, const Eigen::Isometry3d& T_od
 bool Localizer::track(const PointCloud& scan, const Eigen::Isometry3d& T_odom_lidar, LocalizerFrame& out) {
   const Eigen::Isometry3d predicted = T_map_odom_ * T_odom_lidar;
   const frontend::DenseResult d = tracker_->register_scan(scan, predicted);
-  const Eigen::Isometry3d step = predicted.inverse() * d.T_world_lidar;
   const double usual = median_of(recent_scores_);
   out.score = d.score;
   if (!d.registered) {
     out.note = "the scan does not register on the map";
     return false;
   }
-  if (step.translation().norm() > config_.max_correction_m ||
-      rotation_angle_rad(step.linear()) > config_.max_correction_rad) {
+  if (!small_step(predicted, d.T_world_lidar)) {
     out.note = "the map registration disagrees with the odometry";
     return false;
   }
@@ -253,11 +254,16 @@ bool Localizer::track(const PointCloud& scan, const Eigen::Isometry3d& T_odom_li
 
 LocalizerFrame Localizer::process(const PointCloud& scan) {
   const auto start = std::chrono::steady_clock::now();
+  // The front end's odometry: the motion prior in its own frame.
+  LocalizerFrame out = process(scan, frontend_.process(scan).T_world_lidar);
+  out.ms = ms_since(start);
+  return out;
+}
+
+LocalizerFrame Localizer::process(const PointCloud& scan, const Eigen::Isometry3d& T_odom_lidar) {
+  const auto start = std::chrono::steady_clock::now();
   LocalizerFrame out;
   out.stamp_s = scan.stamp_s;
-  const frontend::FrontendResult f = frontend_.process(scan);
-  // The front end's odometry: the motion prior in its own frame.
-  const Eigen::Isometry3d T_odom_lidar = f.T_world_lidar;
   out.T_odom_lidar = T_odom_lidar;
   const std::size_t index = scans_++;
   if (have_pose_) {
@@ -285,9 +291,7 @@ LocalizerFrame Localizer::process(const PointCloud& scan) {
     T_map_odom_ = initial_T_map_lidar_ * T_odom_lidar.inverse();
     recent_scores_.clear();
     const frontend::DenseResult d = tracker_->register_scan(scan, initial_T_map_lidar_);
-    const Eigen::Isometry3d step = initial_T_map_lidar_.inverse() * d.T_world_lidar;
-    if (d.registered && step.translation().norm() <= config_.max_correction_m &&
-        rotation_angle_rad(step.linear()) <= config_.max_correction_rad &&
+    if (d.registered && small_step(initial_T_map_lidar_, d.T_world_lidar) &&
         d.score >= config_.min_fix_map_score * map_score_) {
       T_map_odom_ = d.T_world_lidar * T_odom_lidar.inverse();
       recent_scores_.assign(1, d.score);

@@ -114,6 +114,10 @@ class Localizer {
   void set_initial_pose(const Eigen::Isometry3d& T_map_lidar);
   /// One scan, in time order.
   LocalizerFrame process(const PointCloud& scan);
+  /// The same with the odometry given (T_odom_lidar from a front end of the same configuration that
+  /// already ran on this scan, as a mapping run extending the map has): the localiser's own front
+  /// end is then not run. Use one form or the other for a whole recording.
+  LocalizerFrame process(const PointCloud& scan, const Eigen::Isometry3d& T_odom_lidar);
   /// T_map_odom: the correction of the front end's odometry (map -> odom).
   const Eigen::Isometry3d& map_from_odom() const { return T_map_odom_; }
 
@@ -122,6 +126,8 @@ class Localizer {
   bool relocalise(const PointCloud& scan, const Eigen::Isometry3d& T_odom_lidar, LocalizerFrame& out);
   bool track(const PointCloud& scan, const Eigen::Isometry3d& T_odom_lidar, LocalizerFrame& out);
   std::vector<Eigen::Vector3f> map_around(const Eigen::Vector3d& centre) const;
+  /// A registration from `from` that ended at `to` moved by at most max_correction_m / _rad.
+  bool small_step(const Eigen::Isometry3d& from, const Eigen::Isometry3d& to) const;
 
   LocalizerConfig config_;
   std::vector<Eigen::Isometry3d> keyframe_poses_;
