@@ -22,6 +22,9 @@ option(ARBOR_BUILD_BENCH "Build the benchmarks" ON)
 option(ARBOR_FUZZ "Build the libFuzzer targets in fuzz/ (clang; use scripts/fuzz.sh)" OFF)
 option(ARBOR_UNITY_TESTS "Compile the test executables as unity builds (faster)" ON)
 option(ARBOR_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# `make test-sanitize-quick` (and `make test-arm64`): the libraries and their unit tests only; no
+# `arbor`, node, benchmarks, pipeline library or the tests that drive them end to end.
+option(ARBOR_UNIT_TESTS_ONLY "Build only the libraries and their unit tests" OFF)
 # Test timeouts are multiplied by this (the sanitizers slow the end-to-end tests 9-19x).
 set(ARBOR_TEST_TIMEOUT_SCALE 1 CACHE STRING "Multiplier of every test's timeout")
 if(ARBOR_SANITIZE)
@@ -30,6 +33,13 @@ if(ARBOR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+# No fused multiply-adds the source did not ask for: GCC contracts a*b+c into one FMA by default
+# in C++ wherever the CPU has it (every aarch64, x86 only with -mfma/-march=native), which rounds
+# once instead of twice; the same source then gives other bits on the robot's ARM computer than on
+# an x86 laptop. With contraction off, ArborSLAM's own arithmetic is the same on both (measured:
+# docs/testing.md, "ARM64"); glibc's libm already agrees on FMA-capable CPUs.
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -63,7 +73,9 @@ find_package(ZLIB REQUIRED)
 # PCD's binary_compressed: the reference LZF (liblzf-dev) compiled into arbor_io from the sources
 # Debian ships for embedding (liblzf::embed), with the hash table cleared before each call
 # (INIT_HTAB=1): the shared library leaves it uninitialised, and its header warns that the same
-# input may then compress to other bytes on another run; outputs must be reproducible.
+# input may then compress to other bytes on another run; outputs must be reproducible. STRICT_ALIGN=1
+# too: on x86 it otherwise compares two bytes by a misaligned 16-bit load (undefined behaviour, which
+# UBSan in `make test-sanitize-quick` reports); the byte compare gives the same output everywhere.
 find_package(liblzf CONFIG REQUIRED)
 include(cmake/ArborRos.cmake)  # optional ROS1: ARBOR_WITH_ROS -> ARBOR_HAVE_ROS
 
@@ -72,11 +84,13 @@ set(ARBOR_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH "Shar
 
 include(cmake/ArborModule.cmake)
 add_subdirectory(src/arbor)
-add_subdirectory(apps/arbor)
-if(ARBOR_HAVE_ROS)
-  target_link_libraries(arbor PRIVATE arbor::ros)  # bag input for run/compare/info/simulate
+if(NOT ARBOR_UNIT_TESTS_ONLY)
+  add_subdirectory(apps/arbor)
+  if(ARBOR_HAVE_ROS)
+    target_link_libraries(arbor PRIVATE arbor::ros)  # bag input for run/compare/info/simulate
+  endif()
+  target_link_libraries(arbor PRIVATE arbor::ros2)  # ROS 2 bags: always (no ROS 2 needed)
 endif()
-target_link_libraries(arbor PRIVATE arbor::ros2)  # ROS 2 bags: always (no ROS 2 needed)
 
 if(ARBOR_BUILD_TESTS)
   enable_testing()
@@ -84,7 +98,7 @@ if(ARBOR_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
 endif()
-if(ARBOR_BUILD_BENCH)
+if(ARBOR_BUILD_BENCH AND NOT ARBOR_UNIT_TESTS_ONLY)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
@@ -93,6 +107,6 @@ if(ARBOR_FUZZ)
 endif()
 
 # The ROS1 node (optional): links arbor::ros and arbor_ros_node_deps.
-if(ARBOR_HAVE_ROS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt)
+if(ARBOR_HAVE_ROS AND NOT ARBOR_UNIT_TESTS_ONLY AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt)
   add_subdirectory(ros)
 endif()

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Installs every Debian package that ArborSLAM's build, tests, demo and benchmarks need.
 # Idempotent: packages already installed are skipped, and apt-get update runs at most once.
-# Usage: scripts/install-deps.sh [--bench]  (as root, or with sudo available)
+# Usage: scripts/install-deps.sh [--bench] [--arm64]  (as root, or with sudo available)
 #   --bench also installs PCL, the peer the registration benchmark compares against (about 1.5 GB
 #   with VTK and Qt: kept out of `make test` and `make demo`, which never need it).
+#   --arm64 also installs what `make test-arm64` needs: Debian's aarch64 cross compiler, qemu-user,
+#   and Debian's arm64 packages of the libraries, unpacked into a sysroot (scripts/arm64-sysroot.sh
+#   says why not beside the native ones). No ROS 1 for arm64: that build leaves the ROS 1 reader out.
 set -euo pipefail
 
 packages=(
@@ -34,9 +37,17 @@ packages=(
   chromium             # headless browser test of the report
   clang libclang-rt-14-dev  # `make fuzz`: libFuzzer with ASan + UBSan (never used by `make test`)
 )
-if [ "${1:-}" = "--bench" ]; then
-  packages+=(libpcl-dev)  # the PCL peer in bench_registration only, never in the library
-fi
+# `make test-arm64`: the cross compiler and qemu-user here; the libraries' arm64 packages go into a
+# sysroot (scripts/arm64-sysroot.sh), not beside the native ones.
+arm64_packages=(g++-aarch64-linux-gnu qemu-user)
+arm64=0
+for arg in "$@"; do
+  case "$arg" in
+    --bench) packages+=(libpcl-dev) ;;  # the PCL peer in bench_registration only, never in the library
+    --arm64) packages+=("${arm64_packages[@]}"); arm64=1 ;;
+    *) echo "install-deps: unknown option '$arg' (expected --bench or --arm64)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do
@@ -47,6 +58,7 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages already installed"
+  if [ "$arm64" -eq 1 ]; then exec bash "$(dirname "$0")/arm64-sysroot.sh"; fi
   exit 0
 fi
 
@@ -57,3 +69,4 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 echo "install-deps: done"
+if [ "$arm64" -eq 1 ]; then exec bash "$(dirname "$0")/arm64-sysroot.sh"; fi

@@ -72,7 +72,9 @@ inline std::string join(const std::vector<std::string>& keys) {
 }
 
 /// Path of the built `arbor` executable.
+#ifdef ARBOR_BINARY
 inline std::string arbor_binary() { return ARBOR_BINARY; }
+#endif
 
 }  // namespace arbor::test
 

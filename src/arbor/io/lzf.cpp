@@ -64,6 +64,11 @@ std::vector<std::uint8_t> lzf_compress(const std::uint8_t* data, std::size_t siz
   if (size == 0) return {};
   if (size > std::numeric_limits<unsigned>::max() / 2)
     throw std::length_error("lzf_compress: more than 2 GB in one block");
+  // liblzf hashes the first two bytes before it looks at the length: a 1-byte input is read one
+  // byte past its end (ASan in `make test-sanitize-quick` found it). That hash is never used for
+  // so short an input, so a padded copy gives the same output.
+  const std::uint8_t padded[2] = {data[0], 0};
+  if (size == 1) data = padded;
   // liblzf's output stays under 104 % of the input; this room never makes it give up.
   std::vector<std::uint8_t> out(size + size / 16 + 64);
   const unsigned n =
