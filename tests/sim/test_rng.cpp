@@ -2,10 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
 #include <set>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "arbor/sim/rng.hpp"
+#include "test_support.hpp"
 
 namespace arbor::sim {
 namespace {
@@ -62,6 +68,44 @@ TEST(Rng, DistributionsHaveTheirMoments) {
   EXPECT_NEAR(sum_round / n, 2.3, 0.01);
   for (int count : ints) EXPECT_NEAR(count, n / 5, n / 50);
   EXPECT_EQ(rng.uniform_int(4, 4), 4);
+}
+
+/// The statements of the simulator's sources (split at ';', '{' and '}') that make two or more draws.
+std::vector<std::string> statements_drawing_twice(const std::filesystem::path& dir) {
+  const std::regex draw(R"((\.|->)\s*(uniform|uniform_int|normal|bernoulli|next_u64|stochastic_round)\s*\()");
+  std::vector<std::string> found;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".cpp" && ext != ".hpp") continue;
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string statement;
+    for (char c : text.str()) {
+      if (c != ';' && c != '{' && c != '}') {
+        statement += c;
+        continue;
+      }
+      const auto n = std::distance(std::sregex_iterator(statement.begin(), statement.end(), draw), {});
+      if (n >= 2) found.push_back(entry.path().filename().string() + ": " + statement);
+      statement.clear();
+    }
+  }
+  return found;
+}
+
+// C++ leaves the order of a call's argument evaluations (and of an operator's operands) to the
+// compiler: GCC takes them last-first on x86-64 and first-last on aarch64. Two draws in one
+// statement would give another world from the same seed on the robot's ARM computer.
+TEST(Rng, NoSimulatorStatementMakesTwoDraws) {
+  const auto found = statements_drawing_twice(std::filesystem::path(ARBOR_SOURCE_DIR) / "src/arbor/sim");
+  for (const std::string& s : found) ADD_FAILURE() << "two draws in one statement in " << s;
+  // The scan itself finds what it is meant to.
+  const auto dir = test::scratch_dir("rng_scan");
+  std::ofstream(dir / "bad.cpp")
+      << "void f(CounterRng& rng) {\n  const V p(rng.uniform(0.0f, 1.0f),\n"
+         "            rng.uniform(0.0f, 2.0f));\n  const float z = rng.uniform();\n}\n";
+  EXPECT_EQ(statements_drawing_twice(dir).size(), 1u);
 }
 
 }  // namespace

@@ -29,7 +29,10 @@ Eigen::AlignedBox2f box_around(const Eigen::Vector2f& centre, const Eigen::Vecto
 
 /// Concrete walls under a metal roof with a small overhang, north of the plot.
 void add_shed(Border& b, CounterRng& rng) {
-  const Eigen::Vector2f half(rng.uniform(2.5f, 3.5f), rng.uniform(1.8f, 2.4f));
+  // One draw per statement, last coordinate first (see add_leaf_blobs in scene.cpp).
+  const float half_y = rng.uniform(1.8f, 2.4f);
+  const float half_x = rng.uniform(2.5f, 3.5f);
+  const Eigen::Vector2f half(half_x, half_y);
   const float height = rng.uniform(2.6f, 3.2f);
   const float yaw = rng.uniform(-0.35f, 0.35f);
   const Eigen::Vector2f roof_half = half + Eigen::Vector2f::Constant(0.25f);
@@ -75,8 +78,9 @@ void add_tree_line(Border& b, std::uint64_t seed) {
     std::vector<Blob> blobs{Blob{top + Eigen::Vector3f(0.0f, 0.0f, 0.7f * crown), 0.8f * crown}};
     for (float side : {-1.0f, 1.0f}) {
       const float r = crown * rng.uniform(0.45f, 0.6f);
-      const Eigen::Vector3f offset(side * (crown - r) * rng.uniform(0.3f, 1.0f),
-                                   rng.uniform(-0.5f, 0.5f) * crown, crown * rng.uniform(0.4f, 0.9f));
+      const float up = crown * rng.uniform(0.4f, 0.9f);
+      const float along = rng.uniform(-0.5f, 0.5f) * crown;
+      const Eigen::Vector3f offset(side * (crown - r) * rng.uniform(0.3f, 1.0f), along, up);
       blobs.push_back(Blob{top + offset, r});
     }
     add_leaf_blobs(blobs, 100.0f, 0.12f, 0.8f, rng, b.solids);
@@ -87,7 +91,8 @@ void add_tree_line(Border& b, std::uint64_t seed) {
 
 /// A parked vehicle south of the plot: body, cabin and four wheels, all boxes.
 void add_vehicle(Border& b, CounterRng& rng) {
-  const Eigen::Vector3f body_half(rng.uniform(1.9f, 2.3f), rng.uniform(0.85f, 0.95f), 0.45f);
+  const float half_width = rng.uniform(0.85f, 0.95f);
+  const Eigen::Vector3f body_half(rng.uniform(1.9f, 2.3f), half_width, 0.45f);
   const float yaw = rng.uniform(-0.25f, 0.25f);
   const Eigen::Vector2f reach = rotated_half_extent(body_half.head<2>(), yaw);
   const Eigen::Vector2f c(b.keep_out.min().x() + b.keep_out.sizes().x() * rng.uniform(0.45f, 0.7f),

@@ -213,9 +213,13 @@ void add_leaf_blobs(const std::vector<Blob>& blobs, float density_per_m3, float 
   const std::uint64_t trials =
       rng.stochastic_round(static_cast<double>(density_per_m3) * size.x() * size.y() * size.z());
   for (std::uint64_t i = 0; i < trials; ++i) {
-    const Eigen::Vector3f p(box.min().x() + rng.uniform(0.0f, size.x()),
-                            box.min().y() + rng.uniform(0.0f, size.y()),
-                            box.min().z() + rng.uniform(0.0f, size.z()));
+    // One draw per statement: C++ leaves the order in which a call's arguments are evaluated to
+    // the compiler, and GCC takes them last-first on x86-64 but first-last on aarch64, so draws
+    // inside one constructor call put the same leaves elsewhere on the robot's ARM computer. The
+    // order here is x86-64's, the one every generated world so far was made with.
+    const float z = box.min().z() + rng.uniform(0.0f, size.z());
+    const float y = box.min().y() + rng.uniform(0.0f, size.y());
+    const Eigen::Vector3f p(box.min().x() + rng.uniform(0.0f, size.x()), y, z);
     const float r = leaf_radius_m * rng.uniform(0.7f, 1.3f);
     float depth = -1.0f;  // how far inside the deepest blob
     for (const Blob& b : blobs) depth = std::max(depth, b.radius_m - (p - b.centre).norm());
