@@ -5,7 +5,7 @@
 # the time per registration (median, mean, longest) with the ratio of the medians.
 # Usage: scripts/bench_loops.sh ARBOR_BINARY OUT_DIR [RECORDING ...]
 #   RECORDING: vineyard or orchard (simulated: the serpentine route, one scan a second, as the
-#   README's loops table) or a recording directory with poses.txt (e.g. one of `arbor simulate
+#   docs/results.md's loops table) or a recording directory with poses.txt (e.g. one of `arbor simulate
 #   --route-file`); default: vineyard orchard. The odometry is the ground truth with the table's
 #   strong drift (scripts/drifted_odometry.py).
 set -euo pipefail

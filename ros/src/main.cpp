@@ -1,4 +1,4 @@
-// arbor_node: ArborSLAM on a live PointCloud2 topic (see ros/README.md and slam_node.hpp).
+// arbor_node: ArborSLAM on a live PointCloud2 topic (see docs/guide/node.md and slam_node.hpp).
 #include <ros/ros.h>
 
 #include <exception>

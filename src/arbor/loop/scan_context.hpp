@@ -19,7 +19,7 @@ struct ScanContextConfig {
   /// and buildings around it, the far row ends) that tells them apart. On the simulated vineyard's
   /// serpentine route the true match of a headland revisit was the best of all past keyframes for
   /// 5 of 42 revisits at 20 m, 13 at 40 m, 27 at 60 m, 31 at 80 m and 28-29 at 100-120 m
-  /// (README, "Loop detection").
+  /// (docs/results.md, "Loop detection").
   double max_range_m = 80.0;
   /// Added to every point's height so that occupied bins are positive and empty ones 0: the
   /// sensor's height above the ground (the robot's LiDAR: 1 m; Scan Context's KITTI default: 2 m).
