@@ -1,10 +1,10 @@
 // Counter-based random numbers: pure functions of (seed, ids, counter) with sound statistics.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -70,9 +70,35 @@ TEST(Rng, DistributionsHaveTheirMoments) {
   EXPECT_EQ(rng.uniform_int(4, 4), 4);
 }
 
-/// The statements of the simulator's sources (split at ';', '{' and '}') that make two or more draws.
+/// How many draws `statement` makes: calls of a CounterRng method by `.` or `->`. (Scanned by hand:
+/// GCC 12 warns inside std::regex at -O1, which `make test-sanitize-quick` builds with -Werror.)
+int draws_in(const std::string& statement) {
+  static const std::set<std::string> methods{"uniform",   "uniform_int", "normal",
+                                             "bernoulli", "next_u64",    "stochastic_round"};
+  const auto is_name = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  int n = 0;
+  for (std::size_t i = 0; i < statement.size(); ++i) {
+    std::size_t j = i;
+    if (statement[i] == '.') {
+      j = i + 1;
+    } else if (statement.compare(i, 2, "->") == 0) {
+      j = i + 2;
+    } else {
+      continue;
+    }
+    while (j < statement.size() && std::isspace(static_cast<unsigned char>(statement[j]))) ++j;
+    std::size_t k = j;
+    while (k < statement.size() && is_name(statement[k])) ++k;
+    std::size_t paren = k;
+    while (paren < statement.size() && std::isspace(static_cast<unsigned char>(statement[paren]))) ++paren;
+    if (paren < statement.size() && statement[paren] == '(' && methods.count(statement.substr(j, k - j)) > 0)
+      ++n;
+  }
+  return n;
+}
+
+/// The statements of the sources in `dir` (split at ';', '{' and '}') that make two or more draws.
 std::vector<std::string> statements_drawing_twice(const std::filesystem::path& dir) {
-  const std::regex draw(R"((\.|->)\s*(uniform|uniform_int|normal|bernoulli|next_u64|stochastic_round)\s*\()");
   std::vector<std::string> found;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string ext = entry.path().extension().string();
@@ -86,8 +112,7 @@ std::vector<std::string> statements_drawing_twice(const std::filesystem::path& d
         statement += c;
         continue;
       }
-      const auto n = std::distance(std::sregex_iterator(statement.begin(), statement.end(), draw), {});
-      if (n >= 2) found.push_back(entry.path().filename().string() + ": " + statement);
+      if (draws_in(statement) >= 2) found.push_back(entry.path().filename().string() + ": " + statement);
       statement.clear();
     }
   }
