@@ -15,6 +15,10 @@
 set -euo pipefail
 
 root="${1:-${ARBOR_ARM64_SYSROOT:-/opt/arbor/sysroot-arm64}}"
+case "$root" in
+  /* ) [ "$root" != "/" ] || { echo "arm64-sysroot: refusing to use / as the sysroot" >&2; exit 2; } ;;
+  * ) echo "arm64-sysroot: the sysroot must be an absolute path, not '$root'" >&2; exit 2 ;;
+esac
 packages=(
   libc6-dev libstdc++-12-dev
   libeigen3-dev libnanoflann-dev libtbb-dev libceres-dev libyaml-cpp-dev libfmt-dev libgeographiclib-dev
