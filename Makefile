@@ -45,7 +45,7 @@ test-sanitize-quick: deps
 
 # Cross-builds everything but the ROS 1 parts for aarch64 (a Jetson) with Debian's cross compiler
 # against an arm64 sysroot of Debian's packages (install-deps.sh --arm64 makes it), then runs the
-# unit tests under qemu-user (about 25 min on 2 cores; docs/testing.md, "ARM64"). Not part of CI.
+# unit tests under qemu-user (about 17 min on 2 cores; docs/testing.md, "ARM64"). Not part of CI.
 ARM64_BUILD_DIR ?= build-arm64
 ARM64_LABELS ?= ^(core|io|sim|frontend|registration|loop|backend|eval|ros2)$$
 test-arm64:
